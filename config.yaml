@@ -1,0 +1,87 @@
+# gallop: the study's configuration. Every number of the study lives here.
+# Units: SI (m, s, kg, N, N m, rad/s); angles in degrees where the key says _deg.
+# Validated against workflow/schemas/config.schema.yaml; unknown keys are errors.
+
+gaits: [TG0, RG0, TGG, RGG, TGE, RGE, TG2, RG2]
+
+speeds:
+  start: 0.5        # m/s, slowest speed of the sweep
+  stop: 6.6         # m/s, fastest speed of the sweep
+  step: 0.1         # m/s
+  seed: 2.0         # m/s, solved cold; every other speed continues from its neighbour
+  search_min: 0.1   # m/s, smallest speed `gallop solve` accepts
+  search_max: 8.0   # m/s, largest speed `gallop solve` accepts
+
+model:
+  urdf_package: example-robot-data
+  urdf_path: a1_description/urdf/a1.urdf
+  trunk:
+    mass: 4.713
+    com: [0.012731, 0.002186, 0.000515]
+    # inertia about the COM in the trunk frame: Ixx, Ixy, Ixz, Iyy, Iyz, Izz (kg m^2)
+    inertia: [0.01683993, 8.3902e-05, 0.000597679, 0.056579028, 2.5134e-05, 0.064713601]
+  imu_mass: 0.001            # kg, point mass at the trunk origin
+  hip_x: 0.183               # m, |x| of the hip joints in the trunk frame
+  hip_y: 0.047               # m, |y| of the hip joints in the trunk frame
+  thigh_offset_y: 0.08505    # m, |y| of the thigh joint from the hip joint
+  torque_limit: {hip: 20.0, thigh: 55.0, calf: 55.0}          # N m
+  speed_limit: {hip: 52.4, thigh: 28.6, calf: 28.6}           # rad/s
+  foot_frames: {FR: FR_foot, FL: FL_foot, RR: RR_foot, RL: RL_foot}
+  foot_radius: 0.02          # m, the stance foot point is this high above the ground
+  gravity: 9.81              # m/s^2
+
+bounds:
+  base_y: 0.1                # m, |y| of the base
+  base_z: [0.12, 0.45]       # m
+  base_angle_deg: 50.0       # |yaw|, |pitch|, |roll|
+  hip_deg: [-20.0, 20.0]
+  thigh_deg: [-60.0, 120.0]
+  calf_deg: [-120.0, -52.5]
+  base_speed: 15.0           # m/s and rad/s, |rates| of the base coordinates
+  acceleration: 600.0        # m/s^2 and rad/s^2, |a| of every coordinate
+  domain_duration: [0.03, 1.0]   # s
+  friction: 0.6              # Coulomb coefficient; the pyramid uses friction / sqrt(2)
+  clearance_stance: 0.02     # m, swing foot above the ground at mid-domain in stance domains
+  clearance_flight: 0.04     # m, the same in flight domains
+  touchdown_velocity_xy: [-1.0, 1.0]   # m/s, landing foot velocity just before touchdown
+  touchdown_velocity_z: [-1.0, 0.0]    # m/s
+  speed_tolerance: 0.01      # m/s, |average forward speed - target|
+
+grid:
+  intervals_single: 10       # Hermite-Simpson intervals in single-stance domains
+  intervals_other: 5         # ... in double-stance and flight domains
+
+objective:
+  torque_regularisation: 1.0e-3   # weight of the normalised squared-torque integral added to the CoT
+
+guess:
+  stride_periods: [0.36]     # s, cold solves try each and keep the best verified solution
+  base_height: 0.28          # m
+  swing_height: 0.06         # m, peak lift of a swing foot above its stance height
+  single_fraction: 0.16      # share of the stride per single-stance domain (the rest split evenly)
+
+solver:
+  tol: 1.0e-8
+  constr_viol_tol: 1.0e-8
+  max_iter: 3000
+  max_iter_warm: 1000
+  linear_solver: mumps
+  print_level: 0
+  compile: true              # compile the NLP's functions with gcc (cached on disk)
+  cache_dir: .gallop-cache
+
+verify:
+  dynamics_residual: 1.0e-3  # N, N m at every stored node
+  foot_height: 1.0e-4        # m, stance foot height error
+  foot_slip: 1.0e-3          # m, stance foot drift from its touchdown point
+  foot_speed: 1.0e-2         # m/s, stance foot speed at every node
+  consistency: 1.0e-6        # collocation defect (rad, m, rad/s, m/s)
+  impact: 1.0e-4             # m/s, post-impact velocity against the impact map
+  force: 1.0e-4              # N, unilateral and friction violation
+  limits: 1.0e-4             # relative violation of torque, speed and joint limits
+  periodicity: 1.0e-5
+  cot_agreement: 0.02        # relative, quadrature vs stored CoT
+
+validation:
+  torso_speed: 5.0           # m/s, speed of the torso-motion figure
+  diagram_speed: 2.0         # m/s, speed of the gait diagrams

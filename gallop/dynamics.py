@@ -1,0 +1,183 @@
+"""Symbolic (CasADi) dynamics and kinematics over a pinocchio model.
+
+The PyPI `pin` wheel has no `pinocchio.casadi`, so the recursive Newton-Euler
+algorithm is written here in CasADi SX over the pinocchio model's data (joint
+placements, axes, inertias). Tests check every function against pinocchio.
+
+Conventions (pinocchio's): spatial motion (linear, angular), forces (linear, moment),
+each body's quantities in its joint frame; a placement M = (R, p) maps child
+coordinates to parent ones.
+
+Public names: Dynamics, build_dynamics.
+"""
+
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from gallop.robot import BASE_JOINTS, FEET
+
+_AXES = {"X": np.array([1.0, 0, 0]), "Y": np.array([0, 1.0, 0]), "Z": np.array([0, 0, 1.0])}
+
+
+def _rotation(axis, angle):
+    c, s = ca.cos(angle), ca.sin(angle)
+    if axis == "X":
+        return ca.vertcat(ca.horzcat(1, 0, 0), ca.horzcat(0, c, -s), ca.horzcat(0, s, c))
+    if axis == "Y":
+        return ca.vertcat(ca.horzcat(c, 0, s), ca.horzcat(0, 1, 0), ca.horzcat(-s, 0, c))
+    return ca.vertcat(ca.horzcat(c, -s, 0), ca.horzcat(s, c, 0), ca.horzcat(0, 0, 1))
+
+
+def _kinematic_tree(model):
+    """Flatten the model into 1-dof bodies: (parent, R0, p0, kind, axis, inertia or None).
+
+    The composite root becomes 6 bodies; only the last one carries the trunk inertia.
+    Index -1 is the world.
+    """
+    bodies = []
+    for kind, axis in BASE_JOINTS:
+        bodies.append([len(bodies) - 1, np.eye(3), np.zeros(3), kind, axis, None])
+    bodies[-1][5] = model.inertias[1]
+    joint_to_body = {1: len(bodies) - 1}
+    for j in range(2, model.njoints):
+        short = model.joints[j].shortname()
+        if not short.startswith("JointModelR") or short[-1] not in "XYZ":
+            raise NotImplementedError(f"joint type {short} of {model.names[j]}")
+        placement = model.jointPlacements[j]
+        bodies.append([joint_to_body[model.parents[j]], placement.rotation, placement.translation,
+                       "R", short[-1], model.inertias[j]])
+        joint_to_body[j] = len(bodies) - 1
+    return bodies, joint_to_body
+
+
+def _forward_kinematics(bodies, q):
+    """World placements (R, p) of every body."""
+    placements = []
+    for i, (parent, R0, p0, kind, axis, _) in enumerate(bodies):
+        if kind == "R":
+            R_local, p_local = ca.mtimes(R0, _rotation(axis, q[i])), ca.DM(p0)
+        else:
+            R_local, p_local = ca.DM(R0), ca.DM(p0) + q[i] * _AXES[axis]
+        if parent < 0:
+            placements.append((R_local, p_local))
+        else:
+            Rp, pp = placements[parent]
+            placements.append((ca.mtimes(Rp, R_local), pp + ca.mtimes(Rp, p_local)))
+    return placements
+
+
+def _rnea(bodies, gravity, q, v, a):
+    """tau = M(q) a + C(q, v) v + g(q) by recursive Newton-Euler (pinocchio's rnea)."""
+    n = len(bodies)
+    vel, acc, force, local = [None] * n, [None] * n, [None] * n, [None] * n
+    for i, (parent, R0, p0, kind, axis, _) in enumerate(bodies):
+        e = _AXES[axis]
+        if kind == "R":
+            R, p = ca.mtimes(R0, _rotation(axis, q[i])), ca.DM(p0)
+            S_lin, S_ang = np.zeros(3), e
+        else:
+            R, p = ca.DM(R0), ca.DM(p0) + q[i] * e
+            S_lin, S_ang = e, np.zeros(3)
+        local[i] = (R, p)
+        if parent < 0:
+            v_par, w_par = ca.DM.zeros(3), ca.DM.zeros(3)
+            a_par, al_par = ca.DM(-np.asarray(gravity)), ca.DM.zeros(3)
+        else:
+            (v_par, w_par), (a_par, al_par) = vel[parent], acc[parent]
+        # motion transformed into the child frame: actInv of the placement
+        Rt = R.T
+        vi = ca.mtimes(Rt, v_par - ca.cross(p, w_par))
+        wi = ca.mtimes(Rt, w_par)
+        ai = ca.mtimes(Rt, a_par - ca.cross(p, al_par))
+        ali = ca.mtimes(Rt, al_par)
+        vj, wj = S_lin * v[i], S_ang * v[i]
+        # a_i = X a_parent + S qdd + v_i x (S qd)
+        ai = ai + S_lin * a[i] + ca.cross(wi, vj) + ca.cross(vi, wj)
+        ali = ali + S_ang * a[i] + ca.cross(wi, wj)
+        vi, wi = vi + vj, wi + wj
+        vel[i], acc[i] = (vi, wi), (ai, ali)
+        inertia = bodies[i][5]
+        if inertia is None:
+            force[i] = (ca.DM.zeros(3), ca.DM.zeros(3))
+        else:
+            force[i] = _inertia_force(inertia, vi, wi, ai, ali)
+    tau = [None] * n
+    for i in reversed(range(n)):
+        f, m = force[i]
+        kind, axis = bodies[i][3], bodies[i][4]
+        tau[i] = ca.dot(_AXES[axis], m if kind == "R" else f)
+        parent = bodies[i][0]
+        if parent >= 0:
+            R, p = local[i]
+            fp = ca.mtimes(R, f)
+            mp = ca.mtimes(R, m) + ca.cross(p, fp)
+            force[parent] = (force[parent][0] + fp, force[parent][1] + mp)
+    return ca.vertcat(*tau)
+
+
+def _inertia_force(inertia, v, w, a, al):
+    """I a + v x* (I v) for a pinocchio Inertia (mass, lever c, inertia about the COM)."""
+    m, c, Ic = inertia.mass, ca.DM(inertia.lever), ca.DM(inertia.inertia)
+
+    def apply(lin, ang):
+        f = m * (lin - ca.cross(c, ang))
+        return f, ca.mtimes(Ic, ang) + ca.cross(c, f)
+
+    fa, na = apply(a, al)
+    fv, nv = apply(v, w)
+    return fa + ca.cross(w, fv), na + ca.cross(w, nv) + ca.cross(v, fv)
+
+
+@dataclass(frozen=True)
+class Dynamics:
+    """Named CasADi functions of the model (SX, inputs q, v, a: (18,); f: (12,)).
+
+    inverse_dynamics(q, v, a) -> tau (18): pinocchio.rnea.
+    residual(q, v, a, u, f) -> (18): rnea - [0; u] - sum_i J_i^T f_i, f stacked FR FL RR RL
+        in the world frame.
+    foot_position(q) -> (3, 4), foot_velocity(q, v) -> (3, 4),
+    foot_acceleration(q, v, a) -> (3, 4), foot_jacobian(q) -> (12, 18) (LOCAL_WORLD_ALIGNED,
+        linear rows, feet stacked), mass_matrix(q) -> (18, 18).
+    """
+
+    inverse_dynamics: ca.Function
+    residual: ca.Function
+    foot_position: ca.Function
+    foot_velocity: ca.Function
+    foot_acceleration: ca.Function
+    foot_jacobian: ca.Function
+    mass_matrix: ca.Function
+
+
+def build_dynamics(robot):
+    """Build the CasADi functions of `robot` (a gallop.robot.Robot)."""
+    model = robot.model
+    bodies, joint_to_body = _kinematic_tree(model)
+    q, v, a = ca.SX.sym("q", 18), ca.SX.sym("v", 18), ca.SX.sym("a", 18)
+    u, f = ca.SX.sym("u", 12), ca.SX.sym("f", 12)
+    gravity = np.array(model.gravity.linear)
+    tau = _rnea(bodies, gravity, q, v, a)
+    world = _forward_kinematics(bodies, q)
+    feet = []
+    for foot in FEET:
+        frame = model.frames[robot.foot_frame_ids[foot]]
+        R, p = world[joint_to_body[frame.parentJoint]]
+        feet.append(p + ca.mtimes(R, ca.DM(frame.placement.translation)))
+    p_feet = ca.horzcat(*feet)
+    p_stack = ca.vertcat(*feet)
+    J = ca.jacobian(p_stack, q)  # v = dq/dt, so this is the LWA linear Jacobian
+    vel = ca.mtimes(J, v)
+    acc = ca.mtimes(J, a) + ca.mtimes(ca.jacobian(vel, q), v)
+    residual = tau - ca.vertcat(ca.SX.zeros(6), u) - ca.mtimes(J.T, f)
+    mass = ca.jacobian(tau, a)
+    return Dynamics(
+        inverse_dynamics=ca.Function("inverse_dynamics", [q, v, a], [tau]),
+        residual=ca.Function("dynamics_residual", [q, v, a, u, f], [residual]),
+        foot_position=ca.Function("foot_position", [q], [p_feet]),
+        foot_velocity=ca.Function("foot_velocity", [q, v], [ca.reshape(vel, 3, 4)]),
+        foot_acceleration=ca.Function("foot_acceleration", [q, v, a], [ca.reshape(acc, 3, 4)]),
+        foot_jacobian=ca.Function("foot_jacobian", [q], [J]),
+        mass_matrix=ca.Function("mass_matrix", [q], [mass]),
+    )

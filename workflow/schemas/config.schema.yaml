@@ -1,0 +1,146 @@
+$schema: "https://json-schema.org/draft/2020-12/schema"
+description: gallop study configuration (config.yaml). SI units unless a key says otherwise.
+type: object
+additionalProperties: false
+definitions:
+  pos: {type: number, exclusiveMinimum: 0}
+  range: {type: array, items: {type: number}, minItems: 2, maxItems: 2}
+  leg3:
+    type: object
+    additionalProperties: false
+    required: [hip, thigh, calf]
+    properties:
+      hip: {$ref: "#/definitions/pos"}
+      thigh: {$ref: "#/definitions/pos"}
+      calf: {$ref: "#/definitions/pos"}
+required: [gaits, speeds, model, bounds, grid, objective, guess, solver, verify]
+properties:
+  gaits:
+    description: gait ids to sweep (TG0 RG0 TGG RGG TGE RGE TG2 RG2, optionally with -FL)
+    type: array
+    minItems: 1
+    items: {type: string, pattern: "^[TR]G[0GE2](-FL)?$"}
+  speeds:
+    type: object
+    additionalProperties: false
+    required: [start, stop, step, seed, search_min, search_max]
+    properties:
+      start: {$ref: "#/definitions/pos", description: "slowest sweep speed, m/s"}
+      stop: {$ref: "#/definitions/pos", description: "fastest sweep speed, m/s"}
+      step: {$ref: "#/definitions/pos", description: "sweep step, m/s"}
+      seed: {$ref: "#/definitions/pos", description: "speed solved cold, m/s"}
+      search_min: {$ref: "#/definitions/pos", description: "smallest accepted speed, m/s"}
+      search_max: {$ref: "#/definitions/pos", description: "largest accepted speed, m/s"}
+  model:
+    type: object
+    additionalProperties: false
+    required: [urdf_package, urdf_path, trunk, imu_mass, hip_x, hip_y, thigh_offset_y,
+               torque_limit, speed_limit, foot_frames, foot_radius, gravity]
+    properties:
+      urdf_package: {type: string, description: "Python distribution that ships the URDF"}
+      urdf_path: {type: string, description: "path of the URDF inside that distribution"}
+      trunk:
+        type: object
+        additionalProperties: false
+        required: [mass, com, inertia]
+        properties:
+          mass: {$ref: "#/definitions/pos", description: "kg"}
+          com: {type: array, items: {type: number}, minItems: 3, maxItems: 3, description: "m, trunk frame"}
+          inertia: {type: array, items: {type: number}, minItems: 6, maxItems: 6,
+                    description: "Ixx Ixy Ixz Iyy Iyz Izz about the COM, kg m^2"}
+      imu_mass: {type: number, minimum: 0, description: "kg, at the trunk origin"}
+      hip_x: {$ref: "#/definitions/pos", description: "m"}
+      hip_y: {$ref: "#/definitions/pos", description: "m"}
+      thigh_offset_y: {$ref: "#/definitions/pos", description: "m"}
+      torque_limit: {$ref: "#/definitions/leg3", description: "N m"}
+      speed_limit: {$ref: "#/definitions/leg3", description: "rad/s"}
+      foot_frames:
+        type: object
+        additionalProperties: false
+        required: [FR, FL, RR, RL]
+        properties:
+          FR: {type: string}
+          FL: {type: string}
+          RR: {type: string}
+          RL: {type: string}
+      foot_radius: {type: number, minimum: 0, description: "m"}
+      gravity: {$ref: "#/definitions/pos", description: "m/s^2"}
+  bounds:
+    type: object
+    additionalProperties: false
+    required: [base_y, base_z, base_angle_deg, hip_deg, thigh_deg, calf_deg, base_speed,
+               acceleration, domain_duration, friction, clearance_stance, clearance_flight,
+               touchdown_velocity_xy, touchdown_velocity_z, speed_tolerance]
+    properties:
+      base_y: {$ref: "#/definitions/pos", description: "m"}
+      base_z: {$ref: "#/definitions/range", description: "m"}
+      base_angle_deg: {$ref: "#/definitions/pos", description: "deg, |yaw| |pitch| |roll|"}
+      hip_deg: {$ref: "#/definitions/range"}
+      thigh_deg: {$ref: "#/definitions/range"}
+      calf_deg: {$ref: "#/definitions/range"}
+      base_speed: {$ref: "#/definitions/pos", description: "m/s, rad/s"}
+      acceleration: {$ref: "#/definitions/pos", description: "m/s^2, rad/s^2"}
+      domain_duration: {$ref: "#/definitions/range", description: "s"}
+      friction: {$ref: "#/definitions/pos"}
+      clearance_stance: {type: number, minimum: 0, description: "m"}
+      clearance_flight: {type: number, minimum: 0, description: "m"}
+      touchdown_velocity_xy: {$ref: "#/definitions/range", description: "m/s"}
+      touchdown_velocity_z: {$ref: "#/definitions/range", description: "m/s"}
+      speed_tolerance: {$ref: "#/definitions/pos", description: "m/s"}
+  grid:
+    type: object
+    additionalProperties: false
+    required: [intervals_single, intervals_other]
+    properties:
+      intervals_single: {type: integer, minimum: 1}
+      intervals_other: {type: integer, minimum: 1}
+  objective:
+    type: object
+    additionalProperties: false
+    required: [torque_regularisation]
+    properties:
+      torque_regularisation: {type: number, minimum: 0}
+  guess:
+    type: object
+    additionalProperties: false
+    required: [stride_periods, base_height, swing_height, single_fraction]
+    properties:
+      stride_periods: {type: array, minItems: 1, items: {$ref: "#/definitions/pos"}, description: "s"}
+      base_height: {$ref: "#/definitions/pos", description: "m"}
+      swing_height: {$ref: "#/definitions/pos", description: "m"}
+      single_fraction: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 0.25}
+  solver:
+    type: object
+    additionalProperties: false
+    required: [tol, constr_viol_tol, max_iter, max_iter_warm, linear_solver, print_level, compile, cache_dir]
+    properties:
+      tol: {$ref: "#/definitions/pos"}
+      constr_viol_tol: {$ref: "#/definitions/pos"}
+      max_iter: {type: integer, minimum: 1}
+      max_iter_warm: {type: integer, minimum: 1}
+      linear_solver: {type: string, enum: [mumps]}
+      print_level: {type: integer, minimum: 0, maximum: 12}
+      compile: {type: boolean}
+      cache_dir: {type: string}
+  verify:
+    type: object
+    additionalProperties: false
+    required: [dynamics_residual, foot_height, foot_slip, foot_speed, consistency, impact,
+               force, limits, periodicity, cot_agreement]
+    properties:
+      dynamics_residual: {$ref: "#/definitions/pos"}
+      foot_height: {$ref: "#/definitions/pos"}
+      foot_slip: {$ref: "#/definitions/pos"}
+      foot_speed: {$ref: "#/definitions/pos"}
+      consistency: {$ref: "#/definitions/pos"}
+      impact: {$ref: "#/definitions/pos"}
+      force: {$ref: "#/definitions/pos"}
+      limits: {$ref: "#/definitions/pos"}
+      periodicity: {$ref: "#/definitions/pos"}
+      cot_agreement: {$ref: "#/definitions/pos"}
+  validation:
+    type: object
+    additionalProperties: false
+    properties:
+      torso_speed: {$ref: "#/definitions/pos"}
+      diagram_speed: {$ref: "#/definitions/pos"}
