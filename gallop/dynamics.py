@@ -52,69 +52,78 @@ def _kinematic_tree(model):
     return bodies, joint_to_body
 
 
-def _forward_kinematics(bodies, q):
-    """World placements (R, p) of every body."""
-    placements = []
-    for i, (parent, R0, p0, kind, axis, _) in enumerate(bodies):
-        if kind == "R":
-            R_local, p_local = ca.mtimes(R0, _rotation(axis, q[i])), ca.DM(p0)
-        else:
-            R_local, p_local = ca.DM(R0), ca.DM(p0) + q[i] * _AXES[axis]
-        if parent < 0:
-            placements.append((R_local, p_local))
-        else:
-            Rp, pp = placements[parent]
-            placements.append((ca.mtimes(Rp, R_local), pp + ca.mtimes(Rp, p_local)))
-    return placements
+def _joint_local(R0, p0, kind, axis, qi):
+    """Placement (R, p) of a body in its parent for joint coordinate qi."""
+    if kind == "R":
+        return ca.mtimes(R0, _rotation(axis, qi)), ca.DM(p0)
+    return ca.DM(R0), ca.DM(p0) + qi * _AXES[axis]
 
 
-def _rnea(bodies, gravity, q, v, a):
-    """tau = M(q) a + C(q, v) v + g(q) by recursive Newton-Euler (pinocchio's rnea)."""
+def _forward_pass(bodies, gravity, q, v, a):
+    """Per body: local and world placements, spatial velocity and acceleration (body frame).
+
+    The accelerations include the gravity offset of the RNEA (base accelerating upward
+    at g), as in pinocchio's rnea.
+    """
     n = len(bodies)
-    vel, acc, force, local = [None] * n, [None] * n, [None] * n, [None] * n
+    local, world, vel, acc = [None] * n, [None] * n, [None] * n, [None] * n
     for i, (parent, R0, p0, kind, axis, _) in enumerate(bodies):
         e = _AXES[axis]
-        if kind == "R":
-            R, p = ca.mtimes(R0, _rotation(axis, q[i])), ca.DM(p0)
-            S_lin, S_ang = np.zeros(3), e
-        else:
-            R, p = ca.DM(R0), ca.DM(p0) + q[i] * e
-            S_lin, S_ang = e, np.zeros(3)
-        local[i] = (R, p)
+        S_lin, S_ang = (np.zeros(3), e) if kind == "R" else (e, np.zeros(3))
+        R, p = local[i] = _joint_local(R0, p0, kind, axis, q[i])
         if parent < 0:
-            v_par, w_par = ca.DM.zeros(3), ca.DM.zeros(3)
-            a_par, al_par = ca.DM(-np.asarray(gravity)), ca.DM.zeros(3)
+            world[i] = (R, p)
+            v_par = w_par = al_par = ca.DM.zeros(3)
+            a_par = ca.DM(-np.asarray(gravity))
         else:
+            Rw, pw = world[parent]
+            world[i] = (ca.mtimes(Rw, R), pw + ca.mtimes(Rw, p))
             (v_par, w_par), (a_par, al_par) = vel[parent], acc[parent]
-        # motion transformed into the child frame: actInv of the placement
+        # motion into the child frame (actInv of the placement), plus the joint's own
         Rt = R.T
-        vi = ca.mtimes(Rt, v_par - ca.cross(p, w_par))
-        wi = ca.mtimes(Rt, w_par)
-        ai = ca.mtimes(Rt, a_par - ca.cross(p, al_par))
-        ali = ca.mtimes(Rt, al_par)
+        vi, wi = ca.mtimes(Rt, v_par - ca.cross(p, w_par)), ca.mtimes(Rt, w_par)
+        ai, ali = ca.mtimes(Rt, a_par - ca.cross(p, al_par)), ca.mtimes(Rt, al_par)
         vj, wj = S_lin * v[i], S_ang * v[i]
         # a_i = X a_parent + S qdd + v_i x (S qd)
         ai = ai + S_lin * a[i] + ca.cross(wi, vj) + ca.cross(vi, wj)
         ali = ali + S_ang * a[i] + ca.cross(wi, wj)
-        vi, wi = vi + vj, wi + wj
-        vel[i], acc[i] = (vi, wi), (ai, ali)
+        vel[i], acc[i] = (vi + vj, wi + wj), (ai, ali)
+    return local, world, vel, acc
+
+
+def _backward_pass(bodies, local, vel, acc, external):
+    """Joint torques from body forces; `external` maps body -> (force, moment) in its frame."""
+    n = len(bodies)
+    force = []
+    for i in range(n):
         inertia = bodies[i][5]
-        if inertia is None:
-            force[i] = (ca.DM.zeros(3), ca.DM.zeros(3))
-        else:
-            force[i] = _inertia_force(inertia, vi, wi, ai, ali)
+        f = (ca.DM.zeros(3), ca.DM.zeros(3)) if inertia is None else \
+            _inertia_force(inertia, *vel[i], *acc[i])
+        if i in external:
+            f = (f[0] - external[i][0], f[1] - external[i][1])
+        force.append(f)
     tau = [None] * n
     for i in reversed(range(n)):
         f, m = force[i]
-        kind, axis = bodies[i][3], bodies[i][4]
+        kind, axis, parent = bodies[i][3], bodies[i][4], bodies[i][0]
         tau[i] = ca.dot(_AXES[axis], m if kind == "R" else f)
-        parent = bodies[i][0]
         if parent >= 0:
             R, p = local[i]
             fp = ca.mtimes(R, f)
-            mp = ca.mtimes(R, m) + ca.cross(p, fp)
-            force[parent] = (force[parent][0] + fp, force[parent][1] + mp)
+            force[parent] = (force[parent][0] + fp, force[parent][1] + ca.mtimes(R, m) + ca.cross(p, fp))
     return ca.vertcat(*tau)
+
+
+def _point_kinematics(world, vel, acc, gravity, body, offset):
+    """World position, velocity and (classical) acceleration of a point fixed in a body."""
+    R, p = world[body]
+    (vb, wb), (ab, alb) = vel[body], acc[body]
+    r = ca.DM(offset)
+    v_point = vb + ca.cross(wb, r)
+    # remove the RNEA's gravity offset (X (-g, 0) has linear part R^T (-g))
+    a_true = ab + ca.mtimes(R.T, ca.DM(np.asarray(gravity)))
+    a_point = a_true + ca.cross(alb, r) + ca.cross(wb, v_point)
+    return p + ca.mtimes(R, r), ca.mtimes(R, v_point), ca.mtimes(R, a_point)
 
 
 def _inertia_force(inertia, v, w, a, al):
@@ -158,26 +167,30 @@ def build_dynamics(robot):
     q, v, a = ca.SX.sym("q", 18), ca.SX.sym("v", 18), ca.SX.sym("a", 18)
     u, f = ca.SX.sym("u", 12), ca.SX.sym("f", 12)
     gravity = np.array(model.gravity.linear)
-    tau = _rnea(bodies, gravity, q, v, a)
-    world = _forward_kinematics(bodies, q)
-    feet = []
-    for foot in FEET:
+    local, world, vel, acc = _forward_pass(bodies, gravity, q, v, a)
+    tau = _backward_pass(bodies, local, vel, acc, {})
+    pos, vels, accs, external = [], [], [], {}
+    for k, foot in enumerate(FEET):
         frame = model.frames[robot.foot_frame_ids[foot]]
-        R, p = world[joint_to_body[frame.parentJoint]]
-        feet.append(p + ca.mtimes(R, ca.DM(frame.placement.translation)))
-    p_feet = ca.horzcat(*feet)
-    p_stack = ca.vertcat(*feet)
+        body = joint_to_body[frame.parentJoint]
+        offset = np.array(frame.placement.translation)
+        p, vp, ap = _point_kinematics(world, vel, acc, gravity, body, offset)
+        pos.append(p), vels.append(vp), accs.append(ap)
+        # a world force at the foot point, expressed in the body frame with its moment
+        fb = ca.mtimes(world[body][0].T, f[3 * k:3 * k + 3])
+        mb = ca.cross(ca.DM(offset), fb)
+        prev = external.get(body, (0, 0))
+        external[body] = (prev[0] + fb, prev[1] + mb)
+    residual = _backward_pass(bodies, local, vel, acc, external) - ca.vertcat(ca.SX.zeros(6), u)
+    p_stack = ca.vertcat(*pos)
     J = ca.jacobian(p_stack, q)  # v = dq/dt, so this is the LWA linear Jacobian
-    vel = ca.mtimes(J, v)
-    acc = ca.mtimes(J, a) + ca.mtimes(ca.jacobian(vel, q), v)
-    residual = tau - ca.vertcat(ca.SX.zeros(6), u) - ca.mtimes(J.T, f)
     mass = ca.jacobian(tau, a)
     return Dynamics(
         inverse_dynamics=ca.Function("inverse_dynamics", [q, v, a], [tau]),
         residual=ca.Function("dynamics_residual", [q, v, a, u, f], [residual]),
-        foot_position=ca.Function("foot_position", [q], [p_feet]),
-        foot_velocity=ca.Function("foot_velocity", [q, v], [ca.reshape(vel, 3, 4)]),
-        foot_acceleration=ca.Function("foot_acceleration", [q, v, a], [ca.reshape(acc, 3, 4)]),
+        foot_position=ca.Function("foot_position", [q], [ca.horzcat(*pos)]),
+        foot_velocity=ca.Function("foot_velocity", [q, v], [ca.horzcat(*vels)]),
+        foot_acceleration=ca.Function("foot_acceleration", [q, v, a], [ca.horzcat(*accs)]),
         foot_jacobian=ca.Function("foot_jacobian", [q], [J]),
         mass_matrix=ca.Function("mass_matrix", [q], [mass]),
     )

@@ -1,0 +1,171 @@
+"""The `gallop` command line: solve, verify, mirror, aggregate, figures.
+
+Exit codes: 0 success; 1 verify found a failing check; 2 bad input (nothing written);
+3 the solver did not converge (the file is written with success=false).
+
+Public names: main.
+"""
+
+import argparse
+import json
+import logging
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+from gallop.errors import GallopError, InputError
+
+log = logging.getLogger("gallop")
+
+
+def _provenance(config, extra=None):
+    from importlib import metadata
+
+    from gallop.config import REPO_ROOT, config_hash
+
+    versions = {}
+    for dist in ("casadi", "pin", "numpy", "h5py", "gallop"):
+        try:
+            versions[dist] = metadata.version(dist)
+        except metadata.PackageNotFoundError:
+            versions[dist] = None
+    try:
+        commit = subprocess.run(["git", "-C", str(REPO_ROOT), "rev-parse", "HEAD"],
+                                capture_output=True, text=True, check=True).stdout.strip()
+    except (OSError, subprocess.CalledProcessError):
+        commit = "unknown"
+    prov = dict(versions=versions, git_commit=commit, config_hash=config_hash(config),
+                config=config, mirrored=False)
+    prov.update(extra or {})
+    return prov
+
+
+def _positive_speed(text):
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"speed must be a number, got '{text}'") from None
+    if not math.isfinite(value) or value <= 0:
+        raise argparse.ArgumentTypeError(f"speed must be a positive number of m/s, got {text}")
+    return value
+
+
+def _load_config(path):
+    from gallop.config import load_config
+
+    return load_config(path)
+
+
+def cmd_solve(args):
+    from gallop.gaits import get_gait
+    from gallop.storage import read_solution
+
+    config = _load_config(args.config)
+    gait = get_gait(args.gait)
+    lo, hi = config["speeds"]["search_min"], config["speeds"]["search_max"]
+    if not lo <= args.speed <= hi:
+        raise InputError(f"speed {args.speed} m/s outside the search range [{lo}, {hi}] of the config")
+    seed = None
+    if args.warm_start:
+        seed = read_solution(args.warm_start)
+        if seed["attrs"]["gait"] != gait.id:
+            raise InputError(f"warm-start file {args.warm_start} is gait "
+                             f"{seed['attrs']['gait']}, not {gait.id}")
+    from gallop.study import solve_to_file
+
+    result = solve_to_file(config, gait, args.speed, args.out, seed, args.warm_start,
+                           _provenance(config))
+    print(f"{gait.id} v={args.speed:.2f} m/s {result.status} CoT={result.cot:.4f} "
+          f"iterations={result.iterations} time={result.solve_time_s:.1f}s -> {args.out}")
+    return 0 if result.success else 3
+
+
+def cmd_verify(args):
+    from gallop.storage import read_solution
+    from gallop.verify import format_checks, verify_solution
+
+    sol = read_solution(args.file)
+    prov = sol["attrs"].get("provenance") or {}
+    config = prov.get("config") if isinstance(prov, dict) and not args.config else None
+    if config is None:
+        config = _load_config(args.config)
+    checks, derived = verify_solution(sol, config)
+    print(format_checks(checks))
+    failed = [c for c in checks if not c.ok]
+    status = "PASS" if not failed else f"FAIL ({len(failed)} checks)"
+    print(f"{status} {args.file}: impact energy absorbed {derived['impact_energy_loss_J']:.3f} J")
+    return 1 if failed else 0
+
+
+def cmd_mirror(args):
+    from gallop.mirror import mirror_solution
+    from gallop.storage import read_solution, write_solution
+
+    sol = read_solution(args.file)
+    mirrored = mirror_solution(sol, source=str(args.file))
+    write_solution(args.out, mirrored, mirrored["names"], mirrored["joint_names"])
+    print(f"{sol['attrs']['gait']} -> {mirrored['attrs']['gait']} (mirrored) -> {args.out}")
+    return 0
+
+
+def cmd_aggregate(args):
+    from gallop.aggregate import write_tables
+
+    write_tables(args.solutions, args.outdir, benchmarks=args.benchmarks)
+    return 0
+
+
+def cmd_figures(args):
+    from gallop.figures import write_figures
+
+    config = _load_config(args.config)
+    write_figures(args.table, args.solutions, args.outdir, config)
+    return 0
+
+
+def _parser():
+    p = argparse.ArgumentParser(prog="gallop", description=__doc__.splitlines()[0])
+    p.add_argument("--log-level", default="WARNING")
+    sub = p.add_subparsers(dest="command", required=True)
+    s = sub.add_parser("solve", help="solve one gait at one speed")
+    s.add_argument("--gait", required=True)
+    s.add_argument("--speed", required=True, type=_positive_speed, help="m/s")
+    s.add_argument("--out", required=True, type=Path)
+    s.add_argument("--warm-start", type=Path)
+    s.add_argument("--config", type=Path)
+    s.set_defaults(func=cmd_solve)
+    v = sub.add_parser("verify", help="check a solution file with pinocchio")
+    v.add_argument("file", type=Path)
+    v.add_argument("--config", type=Path, help="override the config stored in the file")
+    v.set_defaults(func=cmd_verify)
+    m = sub.add_parser("mirror", help="reflect a solution left-right (FR-first <-> FL-first)")
+    m.add_argument("file", type=Path)
+    m.add_argument("--out", required=True, type=Path)
+    m.set_defaults(func=cmd_mirror)
+    a = sub.add_parser("aggregate", help="tables from solution files")
+    a.add_argument("solutions", nargs="*", type=Path)
+    a.add_argument("--benchmarks", nargs="*", type=Path, default=[])
+    a.add_argument("--outdir", required=True, type=Path)
+    a.set_defaults(func=cmd_aggregate)
+    f = sub.add_parser("figures", help="figures from the CoT table and solution files")
+    f.add_argument("--table", required=True, type=Path)
+    f.add_argument("solutions", nargs="*", type=Path)
+    f.add_argument("--outdir", required=True, type=Path)
+    f.add_argument("--config", type=Path)
+    f.set_defaults(func=cmd_figures)
+    return p
+
+
+def main(argv=None):
+    args = _parser().parse_args(argv)
+    logging.basicConfig(level=args.log_level.upper(), format="%(asctime)s %(name)s %(message)s")
+    try:
+        return args.func(args)
+    except GallopError as exc:
+        print(f"gallop: error: {exc}", file=sys.stderr)
+        return exc.exit_code
+
+
+if __name__ == "__main__":
+    sys.exit(main())

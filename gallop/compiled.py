@@ -1,0 +1,102 @@
+"""Per-node NLP functions, compiled once with gcc and cached on disk.
+
+The NLP's nonlinear parts are two small functions evaluated at every node and event:
+
+    node(z)   z = [q, v, a, u, f] (78)  -> [dynamics residual (18), foot acceleration (12),
+                                            foot position (12), foot velocity (12)]
+    impact(z) z = [q, v-, v+, Lambda] (66) -> [M (v+ - v-) - J^T Lambda (18), J v+ (12)]
+
+Each is generated as C with its Jacobian, its reverse derivative and the Jacobian of
+that (what Ipopt's exact Hessian needs through `casadi.external`), compiled into a shared library named by a
+hash of the model and CasADi's version, and mapped over the nodes by the
+transcription. With compile off, the same SX functions are used uncompiled.
+
+Public names: NODE_OUT, NodeFunctions, node_functions.
+"""
+
+import hashlib
+import logging
+import os
+import subprocess
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+
+import casadi as ca
+import numpy as np
+
+log = logging.getLogger(__name__)
+
+# row blocks of the node function's output
+NODE_OUT = {"residual": slice(0, 18), "foot_acc": slice(18, 30), "foot_pos": slice(30, 42),
+            "foot_vel": slice(42, 54)}
+
+
+@dataclass(frozen=True)
+class NodeFunctions:
+    node: ca.Function
+    impact: ca.Function
+
+
+def _symbolic(dyn):
+    z = ca.SX.sym("z", 78)
+    q, v, a, u, f = z[0:18], z[18:36], z[36:54], z[54:66], z[66:78]
+    node = ca.Function("gallop_node", [z], [ca.vertcat(
+        dyn.residual(q, v, a, u, f),
+        ca.reshape(dyn.foot_acceleration(q, v, a), 12, 1),
+        ca.reshape(dyn.foot_position(q), 12, 1),
+        ca.reshape(dyn.foot_velocity(q, v), 12, 1))])
+    w = ca.SX.sym("w", 66)
+    q, vm, vp, lam = w[0:18], w[18:36], w[36:54], w[54:66]
+    J = dyn.foot_jacobian(q)
+    impact = ca.Function("gallop_impact", [w], [ca.vertcat(
+        ca.mtimes(dyn.mass_matrix(q), vp - vm) - ca.mtimes(J.T, lam), ca.mtimes(J, vp))])
+    return node, impact
+
+
+def _model_key(robot):
+    m = robot.model
+    parts = [ca.__version__, str(robot.foot_frame_ids)]
+    for i in range(1, m.njoints):
+        parts += [m.joints[i].shortname(), np.round(m.jointPlacements[i].homogeneous, 12).tobytes().hex(),
+                  np.round(m.inertias[i].toDynamicParameters(), 12).tobytes().hex()]
+    for fid in robot.foot_frame_ids.values():
+        parts.append(np.round(m.frames[fid].placement.homogeneous, 12).tobytes().hex())
+    parts.append(str(m.gravity.linear))
+    return hashlib.sha256("|".join(parts).encode()).hexdigest()[:16]
+
+
+def _compile(functions, library):
+    """Generate C for the functions and two levels of Jacobians; gcc it to `library`."""
+    library.parent.mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryDirectory(dir=library.parent) as tmp:
+        cwd = os.getcwd()
+        os.chdir(tmp)  # CasADi writes generated files into the working directory
+        try:
+            cg = ca.CodeGenerator("gallop_nlp.c")
+            for fun in functions:
+                # Jacobian for the constraint Jacobian; reverse mode and its Jacobian for
+                # the exact Hessian of the Lagrangian (much smaller than jac of jac)
+                adjoint = fun.reverse(1)
+                for f in (fun, fun.jacobian(), adjoint, adjoint.jacobian()):
+                    cg.add(f)
+            cg.generate()
+        finally:
+            os.chdir(cwd)
+        out = Path(tmp) / library.name
+        subprocess.run(["gcc", "-fPIC", "-shared", "-O1", str(Path(tmp) / "gallop_nlp.c"),
+                        "-o", str(out)], check=True, capture_output=True)
+        os.replace(out, library)  # atomic: concurrent jobs never load a half-written file
+
+
+def node_functions(robot, dyn, compile=True, cache_dir=".gallop-cache"):
+    """The node and impact functions, compiled and cached when `compile`."""
+    node, impact = _symbolic(dyn)
+    if not compile:
+        return NodeFunctions(node, impact)
+    library = Path(cache_dir).resolve() / f"gallop_nlp_{_model_key(robot)}.so"
+    if not library.exists():
+        log.info("compiling NLP functions into %s", library)
+        _compile((node,), library)
+    # impact is evaluated at 4 events only; CasADi's virtual machine is fast enough there
+    return NodeFunctions(ca.external("gallop_node", str(library)), impact)

@@ -1,0 +1,133 @@
+"""Solving one gait at one speed with Ipopt (MUMPS, exact Hessian, one thread).
+
+Cold: from the generated guess, a squared-torque stage, then the CoT stage (with the
+exact slack form of |power| and a small torque regulariser); each guessed stride
+period in `guess.stride_periods` is tried and the lowest-CoT verified result kept.
+Warm: the CoT stage from a stored neighbour (primal and multipliers when the grids
+match, interpolated per domain otherwise).
+
+Public names: SolveResult, ipopt_options, solve_cold, solve_warm, warm_start_vector.
+"""
+
+import logging
+import time
+from dataclasses import dataclass, field
+
+import casadi as ca
+import numpy as np
+
+from gallop.guess import guess_trajectory
+
+log = logging.getLogger(__name__)
+
+
+@dataclass
+class SolveResult:
+    """What a solve returns, converged or not."""
+
+    success: bool
+    status: str
+    iterations: int
+    solve_time_s: float
+    x: np.ndarray
+    lam_x: np.ndarray
+    lam_g: np.ndarray
+    cot: float
+    stages: list = field(default_factory=list)
+
+
+def ipopt_options(solver_cfg, warm, max_iter):
+    opts = {
+        "ipopt.tol": solver_cfg["tol"],
+        "ipopt.constr_viol_tol": solver_cfg["constr_viol_tol"],
+        "ipopt.max_iter": max_iter,
+        "ipopt.linear_solver": solver_cfg["linear_solver"],
+        "ipopt.print_level": solver_cfg["print_level"],
+        "ipopt.hessian_approximation": "exact",
+        "ipopt.mumps_mem_percent": 200,
+        "print_time": False,
+    }
+    if warm:
+        opts.update({"ipopt.warm_start_init_point": "yes", "ipopt.mu_init": 1e-6,
+                     "ipopt.warm_start_bound_push": 1e-8, "ipopt.warm_start_mult_bound_push": 1e-8,
+                     "ipopt.warm_start_slack_bound_push": 1e-8})
+    return opts
+
+
+def _run(tr, stage, x0, solver_cfg, max_iter, lam=None):
+    opts = ipopt_options(solver_cfg, lam is not None, max_iter)
+    if stage == "torque":  # only a starting point for the CoT stage: a loose tolerance
+        opts.update({"ipopt.tol": 1e-4, "ipopt.acceptable_tol": 1e-3})
+    solver = ca.nlpsol(f"gallop_{stage}", "ipopt", tr.nlp(stage), opts)
+    args = dict(x0=np.clip(x0, tr.lbx, tr.ubx), lbx=tr.lbx, ubx=tr.ubx, lbg=tr.lbg, ubg=tr.ubg)
+    if lam is not None:
+        args.update(lam_x0=lam[0], lam_g0=lam[1])
+    start = time.perf_counter()
+    sol = solver(**args)
+    elapsed = time.perf_counter() - start
+    stats = solver.stats()
+    x = np.array(sol["x"]).ravel()
+    cot = float(ca.Function("cot", [tr.x], [tr.objectives["cot_only"]])(x))
+    log.info("%s stage: %s, %d iterations, %.1f s, CoT %.4f", stage, stats["return_status"],
+             stats["iter_count"], elapsed, cot)
+    success = stats["return_status"] == "Solve_Succeeded" or (
+        stage == "torque" and stats["return_status"] == "Solved_To_Acceptable_Level")
+    return SolveResult(success, stats["return_status"],
+                       int(stats["iter_count"]), elapsed, x, np.array(sol["lam_x"]).ravel(),
+                       np.array(sol["lam_g"]).ravel(), cot,
+                       [(stage, stats["return_status"], int(stats["iter_count"]), elapsed)])
+
+
+def _combine(first, second):
+    second.iterations += first.iterations
+    second.solve_time_s += first.solve_time_s
+    second.stages = first.stages + second.stages
+    return second
+
+
+def solve_cold(tr, config, accept=None):
+    """Cold solve of a transcription from generated guesses.
+
+    Parameters
+    ----------
+    accept : callable(SolveResult) -> bool, optional
+        Independent check of a converged result (e.g. verify); the best accepted one wins.
+    """
+    best = None
+    for period in config["guess"]["stride_periods"]:
+        guess = guess_trajectory(tr.robot, tr.gait, tr.speed, tr.intervals, config["guess"], period)
+        x0 = tr.pack(guess)
+        first = _run(tr, "torque", x0, config["solver"], config["solver"]["max_iter"])
+        result = _combine(first, _run(tr, "cot", first.x, config["solver"],
+                                      config["solver"]["max_iter"]))
+        ok = result.success and (accept is None or accept(result))
+        if best is None or (ok and (not best[0] or result.cot < best[1].cot)):
+            best = (ok, result)
+    return best[1]
+
+
+def warm_start_vector(tr, seed):
+    """Decision vector (and multipliers when the grid matches) from a stored solution."""
+    solver = seed.get("solver")
+    if solver is not None and solver["x"].shape[0] == tr.layout.size and \
+            solver["lam_g"].shape[0] == tr.lbg.shape[0]:
+        return solver["x"], (solver["lam_x"], solver["lam_g"])
+    counts = tr.node_counts()
+    traj = {k: [] for k in ("q", "v", "a", "u", "f")}
+    for d, n in enumerate(counts):
+        idx = np.flatnonzero(seed["domain"] == d)
+        s_old = np.linspace(0.0, 1.0, len(idx))
+        s_new = np.linspace(0.0, 1.0, n)
+        for k in traj:
+            arr = seed[k][idx].reshape(len(idx), -1)
+            traj[k].append(np.stack([np.interp(s_new, s_old, col) for col in arr.T], axis=1))
+    traj = {k: np.concatenate(v) for k, v in traj.items()}
+    traj["f"] = traj["f"].reshape(-1, 4, 3)
+    traj["durations"], traj["impulse"] = seed["durations"], seed["impulse"]
+    return tr.pack(traj), None
+
+
+def solve_warm(tr, config, seed):
+    """CoT-stage solve warm-started from `seed` (a dict of gallop.storage.read_solution)."""
+    x0, lam = warm_start_vector(tr, seed)
+    return _run(tr, "cot", x0, config["solver"], config["solver"]["max_iter_warm"], lam)

@@ -1,0 +1,372 @@
+"""Direct collocation of one gallop's periodic stride as an NLP (SPEC section 3).
+
+Transcription: Hermite-Simpson in separated form on (q, v) and (v, a) per interval,
+with knots and midpoints all stored nodes. At every node the full inverse dynamics
+holds, M(q) a + h(q, v) = S^T u + sum_stance J_i^T f_i.
+
+Contact without redundancy: a stance foot is constrained at the *acceleration* level
+at every node (J a + dJ v = 0, the index-1 form); its position is fixed once, at its
+touchdown knot (height = foot radius), and its velocity is zeroed by the impact map
+(J_c v+ = 0 for every foot in stance after the event). Pinning positions and
+velocities at every node as well would repeat these conditions up to O(h^4) and make
+the constraint Jacobian nearly singular; with one condition per level there is none
+to repeat. What remains is integration drift of the stance feet, which `verify`
+measures at every stored node.
+
+The CoT objective integrates |u_j qdot_j| by Simpson's rule over the stored nodes, with
+the exact slack form s_j >= +-u_j qdot_j (s_j = |u_j qdot_j| at the optimum), so the
+quadrature of the stored torques and rates reproduces the optimiser's value.
+
+Public names: Layout, Transcription, build_nlp.
+"""
+
+from dataclasses import dataclass, field
+
+import casadi as ca
+import numpy as np
+
+from gallop.compiled import NODE_OUT
+from gallop.robot import FEET
+
+A_SCALE = 10.0  # accelerations are decision variables in units of 10 m/s^2
+
+
+class Layout:
+    """Named blocks of the decision vector: name -> (offset, shape)."""
+
+    def __init__(self):
+        self.blocks, self.size = {}, 0
+
+    def add(self, name, rows, cols=1):
+        self.blocks[name] = (self.size, (rows, cols))
+        self.size += rows * cols
+
+    def index(self, name):
+        """Integer index array (rows, cols), column-major like casadi's reshape."""
+        off, (r, c) = self.blocks[name]
+        return off + np.arange(r * c).reshape(c, r).T
+
+    def view(self, x, name):
+        off, (r, c) = self.blocks[name]
+        return ca.reshape(x[off:off + r * c], r, c)
+
+
+@dataclass
+class Constraints:
+    """Accumulates g(x) with its bounds and a name per row range."""
+
+    g: list = field(default_factory=list)
+    lb: list = field(default_factory=list)
+    ub: list = field(default_factory=list)
+    names: list = field(default_factory=list)
+    size: int = 0
+
+    def add(self, name, expr, lb, ub):
+        expr = ca.vec(expr)
+        n = expr.shape[0]
+        self.g.append(expr)
+        self.lb.append(np.broadcast_to(np.asarray(lb, float), (n,)).ravel())
+        self.ub.append(np.broadcast_to(np.asarray(ub, float), (n,)).ravel())
+        self.names.append((name, self.size, self.size + n))
+        self.size += n
+
+
+def _foot_rows(feet):
+    return [3 * FEET.index(f) + k for f in sorted(feet, key=FEET.index) for k in range(3)]
+
+
+class Transcription:
+    """The NLP of one gait on one grid. Build with `build_nlp`.
+
+    Attributes
+    ----------
+    nlp : dict
+        {'x', 'f', 'g'} for casadi.nlpsol; `objectives` holds the alternatives.
+    lbx, ubx, lbg, ubg : arrays
+    layout : Layout
+    intervals : list of int, Hermite-Simpson intervals per domain
+    """
+
+    def __init__(self, robot, funcs, gait, speed, config):
+        self.robot, self.funcs, self.gait, self.speed = robot, funcs, gait, speed
+        self.config = config
+        grid = config["grid"]
+        self.intervals = [grid["intervals_single"] if gait.domain_kind(d) == "single"
+                          else grid["intervals_other"] for d in range(gait.n_domains)]
+        self.weight = robot.mass * robot.gravity  # force scale, N
+        self._allocate()
+        self._bounds()
+        self.x = ca.MX.sym("x", self.layout.size)
+        self.con = Constraints()
+        self.node_out = [self._node_outputs(d) for d in range(gait.n_domains)]
+        self._node_constraints()
+        self._collocation()
+        self._events()
+        self._stride()
+        self.objectives = self._objectives()
+        self.lbg, self.ubg = np.concatenate(self.con.lb), np.concatenate(self.con.ub)
+        self.g = ca.vertcat(*self.con.g)
+
+    # -- decision vector ------------------------------------------------------------
+    def _allocate(self):
+        lay = self.layout = Layout()
+        for d, k in enumerate(self.intervals):
+            n = 2 * k + 1
+            lay.add(f"T{d}", 1)
+            for name, rows in (("q", 18), ("v", 18), ("a", 18), ("u", 12), ("f", 12), ("s", 12)):
+                lay.add(f"{name}{d}", rows, n)
+        for e, event in enumerate(self.gait.events):
+            if event.kind == "touchdown":
+                lay.add(f"impulse{e}", 12)
+
+    def _bounds(self):
+        lay, r, b = self.layout, self.robot, self.config["bounds"]
+        lbx, ubx = np.full(lay.size, -np.inf), np.full(lay.size, np.inf)
+        acc = b["acceleration"] / A_SCALE
+        for d, k in enumerate(self.intervals):
+            n = 2 * k + 1
+            idx = {name: lay.index(f"{name}{d}") for name in "qvaufs"}
+            lbx[lay.index(f"T{d}")], ubx[lay.index(f"T{d}")] = b["domain_duration"]
+            lbx[idx["q"]], ubx[idx["q"]] = r.q_lower[:, None], r.q_upper[:, None]
+            lbx[idx["v"]], ubx[idx["v"]] = -r.v_limit[:, None], r.v_limit[:, None]
+            lbx[idx["a"]], ubx[idx["a"]] = -acc, acc
+            lbx[idx["u"]], ubx[idx["u"]] = -r.tau_limit[:, None], r.tau_limit[:, None]
+            lbx[idx["s"]] = 0.0
+            stance = _foot_rows(self.gait.stances[d])
+            swing = [i for i in range(12) if i not in stance]
+            lbx[idx["f"][swing]], ubx[idx["f"][swing]] = 0.0, 0.0
+            lbx[idx["f"][stance[2::3]]] = 0.0  # f_z >= 0
+            event = self.gait.events[d]
+            if event.kind == "liftoff":  # the lifting foot's force reaches 0 at the event
+                rows = _foot_rows([event.foot])
+                lbx[idx["f"][rows, n - 1]], ubx[idx["f"][rows, n - 1]] = 0.0, 0.0
+        first = lay.index("q0")[:, 0]
+        lbx[first[[0, 3]]], ubx[first[[0, 3]]] = 0.0, 0.0  # x = 0 and yaw = 0 at stride start
+        for e, event in enumerate(self.gait.events):
+            if event.kind == "touchdown":
+                after = self.gait.stances[(e + 1) % self.gait.n_domains]
+                rows = _foot_rows(after)
+                idx = lay.index(f"impulse{e}")[:, 0]
+                off = [i for i in range(12) if i not in rows]
+                lbx[idx[off]], ubx[idx[off]] = 0.0, 0.0
+                lbx[idx[rows[2::3]]] = 0.0  # compressive normal impulse
+        self.lbx, self.ubx = lbx, ubx
+
+    def domain(self, d, x=None):
+        """Symbolic (or numeric, from `x`) blocks of domain d in physical units."""
+        x = self.x if x is None else x
+        lay = self.layout
+        return dict(T=lay.view(x, f"T{d}"), q=lay.view(x, f"q{d}"), v=lay.view(x, f"v{d}"),
+                    a=A_SCALE * lay.view(x, f"a{d}"), u=lay.view(x, f"u{d}"),
+                    f=self.weight * lay.view(x, f"f{d}"), s=lay.view(x, f"s{d}"))
+
+    def impulse(self, e, x=None):
+        x = self.x if x is None else x
+        return self.robot.mass * self.layout.view(x, f"impulse{e}")
+
+    # -- constraints ----------------------------------------------------------------
+    def _node_outputs(self, d):
+        """Node function (residual, foot acc/pos/vel) over the nodes of domain d: (54, n)."""
+        D = self.domain(d)
+        n = D["q"].shape[1]
+        z = ca.vertcat(D["q"], D["v"], D["a"], D["u"], D["f"])
+        return self.funcs.node.map(n)(z)
+
+    def _node_constraints(self):
+        con, b = self.con, self.config["bounds"]
+        mu = b["friction"] / np.sqrt(2.0)
+        for d, k in enumerate(self.intervals):
+            n = 2 * k + 1
+            D = self.domain(d)
+            out = self.node_out[d]
+            con.add(f"dynamics{d}", out[NODE_OUT["residual"], :], 0.0, 0.0)
+            stance = self.gait.stances[d]
+            if stance:
+                acc = out[NODE_OUT["foot_acc"], :]
+                con.add(f"stance_acceleration{d}", acc[_foot_rows(stance), :], 0.0, 0.0)
+                # the liftoff node's force is fixed at 0: no pyramid there (constant rows)
+                lifting = self.gait.events[d].foot if self.gait.events[d].kind == "liftoff" else None
+                for foot in sorted(stance, key=FEET.index):
+                    i = 3 * FEET.index(foot)
+                    cols = n - 1 if foot == lifting else n
+                    f = D["f"]
+                    fx, fy, fz = f[i, :cols], f[i + 1, :cols], f[i + 2, :cols]
+                    pyramid = ca.vertcat(fx - mu * fz, -fx - mu * fz, fy - mu * fz, -fy - mu * fz)
+                    con.add(f"friction{d}_{foot}", pyramid / self.weight, -np.inf, 0.0)
+            power = D["u"] * D["v"][6:, :]
+            con.add(f"power_slack{d}", ca.vertcat(D["s"] - power, D["s"] + power), 0.0, np.inf)
+            self._swing_clearance(d, n, self.robot.foot_radius)
+
+    def _swing_clearance(self, d, n, radius):
+        gait, b = self.gait, self.config["bounds"]
+        stance = gait.stances[d]
+        swing = [f for f in FEET if f not in stance]
+        if not swing:
+            return
+        z = self.node_out[d][NODE_OUT["foot_pos"], :][2::3, :]
+        prev_event = gait.events[d - 1]
+        end_event = gait.events[d]
+        for foot in swing:
+            i = FEET.index(foot)
+            nodes = list(range(n))
+            if prev_event.kind == "liftoff" and prev_event.foot == foot:
+                nodes.remove(0)  # still at the ground where it lifted off
+            if end_event.kind == "touchdown" and end_event.foot == foot:
+                nodes.remove(n - 1)  # touchdown sets it equal to the radius
+            self.con.add(f"swing_height{d}_{foot}", z[i, nodes], radius, np.inf)
+            up = b["clearance_flight"] if not stance else b["clearance_stance"]
+            self.con.add(f"swing_clearance{d}_{foot}", z[i, (n - 1) // 2], radius + up, np.inf)
+
+    def _collocation(self):
+        for d, k in enumerate(self.intervals):
+            D = self.domain(d)
+            h = D["T"] / k
+            q, v, a = D["q"], D["v"], D["a"]
+            q0, qc, q1 = q[:, 0:-1:2], q[:, 1::2], q[:, 2::2]
+            v0, vc, v1 = v[:, 0:-1:2], v[:, 1::2], v[:, 2::2]
+            a0, ac, a1 = a[:, 0:-1:2], a[:, 1::2], a[:, 2::2]
+            self.con.add(f"hermite_q{d}", qc - (q0 + q1) / 2 - h / 8 * (v0 - v1), 0.0, 0.0)
+            self.con.add(f"hermite_v{d}", vc - (v0 + v1) / 2 - h / 8 * (a0 - a1), 0.0, 0.0)
+            self.con.add(f"simpson_q{d}", q1 - q0 - h / 6 * (v0 + 4 * vc + v1), 0.0, 0.0)
+            self.con.add(f"simpson_v{d}", v1 - v0 - h / 6 * (a0 + 4 * ac + a1), 0.0, 0.0)
+
+    def _events(self):
+        gait, b = self.gait, self.config["bounds"]
+        nd = gait.n_domains
+        for e, event in enumerate(gait.events):
+            before, after = self.domain(e), self.domain((e + 1) % nd)
+            q_minus, v_minus = before["q"][:, -1], before["v"][:, -1]
+            q_plus, v_plus = after["q"][:, 0], after["v"][:, 0]
+            closing = e == nd - 1
+            first = 1 if closing else 0  # the stride repeats in all coordinates but x
+            self.con.add(f"continuity{e}", q_plus[first:] - q_minus[first:], 0.0, 0.0)
+            if event.kind == "liftoff":
+                self.con.add(f"velocity_continuity{e}", v_plus - v_minus, 0.0, 0.0)
+                continue
+            i = FEET.index(event.foot)
+            last = self.node_out[e][:, -1]
+            p = ca.reshape(last[NODE_OUT["foot_pos"]], 3, 4)
+            self.con.add(f"touchdown_height{e}", p[2, i], self.robot.foot_radius,
+                         self.robot.foot_radius)
+            vel = ca.reshape(last[NODE_OUT["foot_vel"]], 3, 4)[:, i]
+            lo = [b["touchdown_velocity_xy"][0]] * 2 + [b["touchdown_velocity_z"][0]]
+            hi = [b["touchdown_velocity_xy"][1]] * 2 + [b["touchdown_velocity_z"][1]]
+            self.con.add(f"touchdown_velocity{e}", vel, lo, hi)
+            lam = self.impulse(e)
+            out = self.funcs.impact(ca.vertcat(q_minus, v_minus, v_plus, lam))
+            self.con.add(f"impact_map{e}", out[:18] / self.robot.mass, 0.0, 0.0)
+            rows = _foot_rows(gait.stances[(e + 1) % nd])
+            self.con.add(f"impact_velocity{e}", out[18:][rows], 0.0, 0.0)
+            mu = b["friction"] / np.sqrt(2.0)
+            r3 = np.array(rows).reshape(-1, 3)
+            lx, ly, lz = lam[r3[:, 0]], lam[r3[:, 1]], lam[r3[:, 2]]
+            cone = ca.vertcat(lx - mu * lz, -lx - mu * lz, ly - mu * lz, -ly - mu * lz)
+            self.con.add(f"impulse_friction{e}", cone / self.robot.mass, -np.inf, 0.0)
+
+    def _stride(self):
+        tol = self.config["bounds"]["speed_tolerance"]
+        x_end = self.domain(self.gait.n_domains - 1)["q"][0, -1]
+        period = self.period()
+        self.con.add("average_speed", ca.vertcat(x_end - (self.speed - tol) * period,
+                                                 x_end - (self.speed + tol) * period),
+                     [0.0, -np.inf], [np.inf, 0.0])
+
+    # -- objectives -----------------------------------------------------------------
+    def period(self, x=None):
+        return sum(self.domain(d, x)["T"] for d in range(self.gait.n_domains))
+
+    def _simpson(self, d, values):
+        """Simpson's rule over the nodes of domain d for a (n,) row of values."""
+        k = self.intervals[d]
+        h = self.domain(d)["T"] / k
+        w = np.ones(2 * k + 1)
+        w[1::2] = 4.0
+        w[2:-1:2] = 2.0
+        return h / 6 * ca.mtimes(values, ca.DM(w))
+
+    def _objectives(self):
+        x_end = self.domain(self.gait.n_domains - 1)["q"][0, -1]
+        mg = self.weight
+        work = sum(self._simpson(d, ca.sum1(self.domain(d)["s"])) for d in range(self.gait.n_domains))
+        torque_sq = sum(self._simpson(d, ca.sum1(self.domain(d)["u"] ** 2))
+                        for d in range(self.gait.n_domains))
+        tau = ca.DM(self.robot.tau_limit)
+        torque_norm = sum(self._simpson(d, ca.sum1((self.domain(d)["u"] / tau) ** 2))
+                          for d in range(self.gait.n_domains))
+        cot = work / (mg * x_end)
+        w = self.config["objective"]["torque_regularisation"]
+        return {
+            "cot": cot + w * torque_sq / (mg * x_end),
+            "torque": torque_norm / self.period() + 1e-2 * cot,
+            "cot_only": cot,
+        }
+
+    def nlp(self, stage="cot"):
+        return {"x": self.x, "f": self.objectives[stage], "g": self.g}
+
+    # -- packing --------------------------------------------------------------------
+    def node_times(self, x):
+        """Node times (s) of every domain, concatenated; boundary nodes appear twice."""
+        t, start = [], 0.0
+        for d, k in enumerate(self.intervals):
+            T = float(self.domain(d, ca.DM(x))["T"])
+            t.append(start + np.linspace(0.0, T, 2 * k + 1))
+            start += T
+        return np.concatenate(t)
+
+    def unpack(self, x):
+        """Trajectory dict (SPEC 5 arrays) from a numeric decision vector."""
+        x = ca.DM(x)
+        out = {k: [] for k in "qvauf"}
+        contact, domain = [], []
+        for d in range(self.gait.n_domains):
+            D = {k: np.array(v) for k, v in self.domain(d, x).items()}
+            for k in "qvau":
+                out[k].append(D[k].T)
+            n = D["q"].shape[1]
+            out["f"].append(D["f"].T.reshape(n, 4, 3))
+            contact.append(np.tile([f in self.gait.stances[d] for f in FEET], (n, 1)))
+            domain.append(np.full(n, d))
+        traj = {k: np.concatenate(v) for k, v in out.items()}
+        traj["t"] = self.node_times(x)
+        traj["contact"] = np.concatenate(contact)
+        traj["domain"] = np.concatenate(domain)
+        traj["durations"] = np.array([float(self.domain(d, x)["T"]) for d in range(self.gait.n_domains)])
+        imp = np.zeros((self.gait.n_domains, 4, 3))
+        for e, event in enumerate(self.gait.events):
+            if event.kind == "touchdown":
+                imp[e] = np.array(self.impulse(e, x)).reshape(4, 3)
+        traj["impulse"] = imp
+        return traj
+
+    def pack(self, traj):
+        """Decision vector from a trajectory dict with this grid's node layout."""
+        x = np.zeros(self.layout.size)
+        lay = self.layout
+        start = 0
+        for d, k in enumerate(self.intervals):
+            n = 2 * k + 1
+            sl = slice(start, start + n)
+            x[lay.index(f"T{d}")] = traj["durations"][d]
+            x[lay.index(f"q{d}")] = traj["q"][sl].T
+            x[lay.index(f"v{d}")] = traj["v"][sl].T
+            x[lay.index(f"a{d}")] = traj["a"][sl].T / A_SCALE
+            x[lay.index(f"u{d}")] = traj["u"][sl].T
+            x[lay.index(f"f{d}")] = traj["f"][sl].reshape(n, 12).T / self.weight
+            x[lay.index(f"s{d}")] = np.abs(traj["u"][sl] * traj["v"][sl, 6:]).T
+            start += n
+        for e, event in enumerate(self.gait.events):
+            if event.kind == "touchdown":
+                x[lay.index(f"impulse{e}")[:, 0]] = traj["impulse"][e].ravel() / self.robot.mass
+        return x
+
+    def node_counts(self):
+        return [2 * k + 1 for k in self.intervals]
+
+
+def build_nlp(robot, funcs, gait, speed, config):
+    """Transcribe `gait` at `speed` (m/s) with the grid and bounds of `config`.
+
+    `funcs` are the node functions of gallop.compiled.node_functions.
+    """
+    return Transcription(robot, funcs, gait, speed, config)

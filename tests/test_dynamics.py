@@ -1,0 +1,57 @@
+"""The CasADi dynamics equal pinocchio's numbers on random states."""
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from gallop.robot import FEET
+
+
+@pytest.fixture(scope="module")
+def states():
+    rng = np.random.default_rng(7)
+    return [(rng.uniform(-1, 1, 18), rng.uniform(-4, 4, 18), rng.uniform(-20, 20, 18),
+             rng.uniform(-20, 20, 12), rng.uniform(-50, 50, 12)) for _ in range(5)]
+
+
+def test_rnea_matches_pinocchio(robot, dynamics, states):
+    data = robot.model.createData()
+    for q, v, a, _, _ in states:
+        tau = np.array(dynamics.inverse_dynamics(q, v, a)).ravel()
+        assert np.abs(tau - pin.rnea(robot.model, data, q, v, a)).max() < 1e-9
+        M_pin = pin.crba(robot.model, data, q)
+        M_pin = np.triu(M_pin) + np.triu(M_pin, 1).T  # crba fills the upper triangle
+        assert np.abs(np.array(dynamics.mass_matrix(q)) - M_pin).max() < 1e-9
+
+
+def test_foot_kinematics_match_pinocchio(robot, dynamics, states):
+    model, data = robot.model, robot.model.createData()
+    for q, v, a, _, _ in states:
+        pin.forwardKinematics(model, data, q, v, a)
+        pin.computeJointJacobians(model, data, q)
+        pin.updateFramePlacements(model, data)
+        P = np.array(dynamics.foot_position(q))
+        V = np.array(dynamics.foot_velocity(q, v))
+        A = np.array(dynamics.foot_acceleration(q, v, a))
+        J = np.array(dynamics.foot_jacobian(q))
+        for i, foot in enumerate(FEET):
+            fid = robot.foot_frame_ids[foot]
+            lwa = pin.LOCAL_WORLD_ALIGNED
+            assert np.abs(P[:, i] - data.oMf[fid].translation).max() < 1e-9
+            assert np.abs(J[3 * i:3 * i + 3] - pin.getFrameJacobian(model, data, fid, lwa)[:3]).max() < 1e-9
+            assert np.abs(V[:, i] - pin.getFrameVelocity(model, data, fid, lwa).linear).max() < 1e-9
+            acc = pin.getFrameClassicalAcceleration(model, data, fid, lwa).linear
+            assert np.abs(A[:, i] - acc).max() < 1e-9
+
+
+def test_residual_includes_contact_forces(robot, dynamics, states):
+    data = robot.model.createData()
+    for q, v, a, u, f in states:
+        pin.computeJointJacobians(robot.model, data, q)
+        pin.updateFramePlacements(robot.model, data)
+        expected = pin.rnea(robot.model, data, q, v, a) - np.concatenate([np.zeros(6), u])
+        for i, foot in enumerate(FEET):
+            J = pin.getFrameJacobian(robot.model, data, robot.foot_frame_ids[foot], pin.LOCAL_WORLD_ALIGNED)
+            expected -= J[:3].T @ f[3 * i:3 * i + 3]
+        got = np.array(dynamics.residual(q, v, a, u, f)).ravel()
+        assert np.abs(got - expected).max() < 1e-9
