@@ -66,6 +66,7 @@ solver:
   max_iter: 3000
   max_iter_warm: 1000
   linear_solver: mumps
+  objective_scale: 100.0     # Ipopt obj_scaling_factor
   print_level: 0
   compile: true              # compile the NLP's functions with gcc (cached on disk)
   cache_dir: .gallop-cache

@@ -124,10 +124,17 @@ def cmd_figures(args):
     return 0
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse with one-line errors (no usage dump), exit code 2."""
+
+    def error(self, message):
+        self.exit(2, f"gallop: error: {message}\n")
+
+
 def _parser():
-    p = argparse.ArgumentParser(prog="gallop", description=__doc__.splitlines()[0])
+    p = _Parser(prog="gallop", description=__doc__.splitlines()[0])
     p.add_argument("--log-level", default="WARNING")
-    sub = p.add_subparsers(dest="command", required=True)
+    sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
     s = sub.add_parser("solve", help="solve one gait at one speed")
     s.add_argument("--gait", required=True)
     s.add_argument("--speed", required=True, type=_positive_speed, help="m/s")

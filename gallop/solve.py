@@ -44,6 +44,9 @@ def ipopt_options(solver_cfg, warm, max_iter):
         "ipopt.linear_solver": solver_cfg["linear_solver"],
         "ipopt.print_level": solver_cfg["print_level"],
         "ipopt.hessian_approximation": "exact",
+        # CoT ~ 0.3 spread over thousands of power slacks: without scaling the barrier
+        # term outweighs their objective gradient and holds them far above |u qdot|
+        "ipopt.obj_scaling_factor": solver_cfg["objective_scale"],
         "ipopt.mumps_mem_percent": 200,
         "print_time": False,
     }

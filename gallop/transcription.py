@@ -29,6 +29,7 @@ from gallop.compiled import NODE_OUT
 from gallop.robot import FEET
 
 A_SCALE = 10.0  # accelerations are decision variables in units of 10 m/s^2
+S_SCALE = 10.0  # power slacks in units of 10 W
 
 
 class Layout:
@@ -116,8 +117,8 @@ class Transcription:
             for name, rows in (("q", 18), ("v", 18), ("a", 18), ("u", 12), ("f", 12), ("s", 12)):
                 lay.add(f"{name}{d}", rows, n)
         for e, event in enumerate(self.gait.events):
-            if event.kind == "touchdown":
-                lay.add(f"impulse{e}", 12)
+            if event.kind == "touchdown":  # 4 edge weights (landing foot) + 3 per old foot
+                lay.add(f"impulse{e}", 4 + 3 * len(self._old_feet(e)))
 
     def _bounds(self):
         lay, r, b = self.layout, self.robot, self.config["bounds"]
@@ -132,6 +133,7 @@ class Transcription:
             lbx[idx["a"]], ubx[idx["a"]] = -acc, acc
             lbx[idx["u"]], ubx[idx["u"]] = -r.tau_limit[:, None], r.tau_limit[:, None]
             lbx[idx["s"]] = 0.0
+            ubx[idx["s"]] = (r.tau_limit * r.v_limit[6:])[:, None] / S_SCALE  # <= peak power
             stance = _foot_rows(self.gait.stances[d])
             swing = [i for i in range(12) if i not in stance]
             lbx[idx["f"][swing]], ubx[idx["f"][swing]] = 0.0, 0.0
@@ -144,12 +146,7 @@ class Transcription:
         lbx[first[[0, 3]]], ubx[first[[0, 3]]] = 0.0, 0.0  # x = 0 and yaw = 0 at stride start
         for e, event in enumerate(self.gait.events):
             if event.kind == "touchdown":
-                after = self.gait.stances[(e + 1) % self.gait.n_domains]
-                rows = _foot_rows(after)
-                idx = lay.index(f"impulse{e}")[:, 0]
-                off = [i for i in range(12) if i not in rows]
-                lbx[idx[off]], ubx[idx[off]] = 0.0, 0.0
-                lbx[idx[rows[2::3]]] = 0.0  # compressive normal impulse
+                lbx[lay.index(f"impulse{e}")[:4, 0]] = 0.0  # landing foot inside the pyramid
         self.lbx, self.ubx = lbx, ubx
 
     def domain(self, d, x=None):
@@ -158,11 +155,48 @@ class Transcription:
         lay = self.layout
         return dict(T=lay.view(x, f"T{d}"), q=lay.view(x, f"q{d}"), v=lay.view(x, f"v{d}"),
                     a=A_SCALE * lay.view(x, f"a{d}"), u=lay.view(x, f"u{d}"),
-                    f=self.weight * lay.view(x, f"f{d}"), s=lay.view(x, f"s{d}"))
+                    f=self.weight * lay.view(x, f"f{d}"), s=S_SCALE * lay.view(x, f"s{d}"))
+
+    def _edges(self):
+        """(3, 4) edges of the friction pyramid |f_x|, |f_y| <= mu' f_z (unit f_z)."""
+        mu = self.config["bounds"]["friction"] / np.sqrt(2.0)
+        return np.array([[mu, mu, -mu, -mu], [mu, -mu, mu, -mu], [1.0, 1.0, 1.0, 1.0]])
+
+    def _old_feet(self, e):
+        """Feet in stance both before and after touchdown event e."""
+        nd = self.gait.n_domains
+        return sorted(self.gait.stances[e] & self.gait.stances[(e + 1) % nd], key=FEET.index)
 
     def impulse(self, e, x=None):
+        """(12,) impulse (N s, world) of touchdown e, zero for feet not in stance after it.
+
+        The landing foot's impulse is a non-negative combination of the friction
+        pyramid's edges (unilateral and within friction with bounds only, so no
+        degenerate apex rows when it vanishes). Feet already in stance take whatever
+        impulse keeps them still, as in FROST's impact map; `verify` reports its sign.
+        """
         x = self.x if x is None else x
-        return self.robot.mass * self.layout.view(x, f"impulse{e}")
+        w = self.layout.view(x, f"impulse{e}")
+        landing = self.gait.events[e].foot
+        old = self._old_feet(e)
+        blocks = []
+        for f in FEET:
+            if f == landing:
+                blocks.append(ca.mtimes(ca.DM(self._edges()), w[:4]))
+            elif f in old:
+                k = 4 + 3 * old.index(f)
+                blocks.append(w[k:k + 3])
+            else:
+                blocks.append(ca.DM.zeros(3))
+        return self.robot.mass * ca.vertcat(*blocks)
+
+    def impulse_weights(self, e, impulse):
+        """Impulse variables reproducing a (4, 3) impulse (inverse of `impulse`)."""
+        mu = self.config["bounds"]["friction"] / np.sqrt(2.0)
+        lam = np.asarray(impulse) / self.robot.mass
+        lx, ly, lz = lam[FEET.index(self.gait.events[e].foot)]
+        beta = lz / 4 + lx / (4 * mu) * np.array([1, 1, -1, -1]) + ly / (4 * mu) * np.array([1, -1, 1, -1])
+        return np.concatenate([np.maximum(beta, 0.0)] + [lam[FEET.index(f)] for f in self._old_feet(e)])
 
     # -- constraints ----------------------------------------------------------------
     def _node_outputs(self, d):
@@ -257,11 +291,6 @@ class Transcription:
             self.con.add(f"impact_map{e}", out[:18] / self.robot.mass, 0.0, 0.0)
             rows = _foot_rows(gait.stances[(e + 1) % nd])
             self.con.add(f"impact_velocity{e}", out[18:][rows], 0.0, 0.0)
-            mu = b["friction"] / np.sqrt(2.0)
-            r3 = np.array(rows).reshape(-1, 3)
-            lx, ly, lz = lam[r3[:, 0]], lam[r3[:, 1]], lam[r3[:, 2]]
-            cone = ca.vertcat(lx - mu * lz, -lx - mu * lz, ly - mu * lz, -ly - mu * lz)
-            self.con.add(f"impulse_friction{e}", cone / self.robot.mass, -np.inf, 0.0)
 
     def _stride(self):
         tol = self.config["bounds"]["speed_tolerance"]
@@ -297,7 +326,8 @@ class Transcription:
         w = self.config["objective"]["torque_regularisation"]
         return {
             "cot": cot + w * torque_sq / (mg * x_end),
-            "torque": torque_norm / self.period() + 1e-2 * cot,
+            # the CoT term keeps the power slacks tied to |u qdot| in this stage too
+            "torque": torque_norm / self.period() + cot,
             "cot_only": cot,
         }
 
@@ -353,11 +383,11 @@ class Transcription:
             x[lay.index(f"a{d}")] = traj["a"][sl].T / A_SCALE
             x[lay.index(f"u{d}")] = traj["u"][sl].T
             x[lay.index(f"f{d}")] = traj["f"][sl].reshape(n, 12).T / self.weight
-            x[lay.index(f"s{d}")] = np.abs(traj["u"][sl] * traj["v"][sl, 6:]).T
+            x[lay.index(f"s{d}")] = np.abs(traj["u"][sl] * traj["v"][sl, 6:]).T / S_SCALE
             start += n
         for e, event in enumerate(self.gait.events):
             if event.kind == "touchdown":
-                x[lay.index(f"impulse{e}")[:, 0]] = traj["impulse"][e].ravel() / self.robot.mass
+                x[lay.index(f"impulse{e}")[:, 0]] = self.impulse_weights(e, traj["impulse"][e])
         return x
 
     def node_counts(self):

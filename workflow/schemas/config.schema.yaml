@@ -112,13 +112,15 @@ properties:
   solver:
     type: object
     additionalProperties: false
-    required: [tol, constr_viol_tol, max_iter, max_iter_warm, linear_solver, print_level, compile, cache_dir]
+    required: [tol, constr_viol_tol, max_iter, max_iter_warm, linear_solver, objective_scale,
+               print_level, compile, cache_dir]
     properties:
       tol: {$ref: "#/definitions/pos"}
       constr_viol_tol: {$ref: "#/definitions/pos"}
       max_iter: {type: integer, minimum: 1}
       max_iter_warm: {type: integer, minimum: 1}
       linear_solver: {type: string, enum: [mumps]}
+      objective_scale: {$ref: "#/definitions/pos", description: "Ipopt obj_scaling_factor"}
       print_level: {type: integer, minimum: 0, maximum: 12}
       compile: {type: boolean}
       cache_dir: {type: string}
