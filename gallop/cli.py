@@ -112,7 +112,7 @@ def cmd_mirror(args):
 def cmd_aggregate(args):
     from gallop.aggregate import write_tables
 
-    write_tables(args.solutions, args.outdir, benchmarks=args.benchmarks)
+    write_tables(args.solutions, args.outdir, benchmarks=args.benchmarks, verify=args.verify)
     return 0
 
 
@@ -153,6 +153,7 @@ def _parser():
     a = sub.add_parser("aggregate", help="tables from solution files")
     a.add_argument("solutions", nargs="*", type=Path)
     a.add_argument("--benchmarks", nargs="*", type=Path, default=[])
+    a.add_argument("--verify", nargs="*", type=Path, default=[], help="gallop verify reports")
     a.add_argument("--outdir", required=True, type=Path)
     a.set_defaults(func=cmd_aggregate)
     f = sub.add_parser("figures", help="figures from the CoT table and solution files")

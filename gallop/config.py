@@ -70,12 +70,13 @@ def load_config(path=None, overrides=()):
     Parameters
     ----------
     path : path-like, optional
-        Main config file; the repository's config.yaml when None.
+        A config file merged over the repository's config.yaml (a complete file or
+        only the keys it changes).
     overrides : sequence of path-like
-        Files merged over the main one, in order.
+        More files merged over those, in order.
     """
-    config = _read_yaml(path or DEFAULT_CONFIG)
-    for extra in overrides:
+    config = _read_yaml(DEFAULT_CONFIG)
+    for extra in ([path] if path else []) + list(overrides):
         config = merge(config, _read_yaml(extra))
     return validate_config(config)
 
@@ -91,3 +92,12 @@ def speed_grid(speeds):
     n = int(round((speeds["stop"] - speeds["start"]) / speeds["step"])) + 1
     return [round(speeds["start"] + i * speeds["step"], 2) for i in range(n)]
 
+
+
+def write_config(config, path):
+    """Write a validated config as YAML, atomically."""
+    from gallop.storage import atomic_path
+
+    validate_config(config)
+    with atomic_path(path) as tmp:
+        Path(tmp).write_text(yaml.safe_dump(dict(config), sort_keys=False))

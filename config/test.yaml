@@ -1,0 +1,5 @@
+# Small study for CI and quick checks: 2 gaits, 3 speeds around the seed, coarse grid.
+# Merged over config.yaml (snakemake --configfile config/test.yaml, gallop --config).
+gaits: [RG2, TG2]
+speeds: {start: 1.9, stop: 2.1, step: 0.1, seed: 2.0, search_min: 0.1, search_max: 8.0}
+grid: {intervals_single: 3, intervals_other: 2}

@@ -1,0 +1,94 @@
+"""Tables of the sweep (SPEC section 5) from the solution and benchmark files.
+
+Public names: COT_COLUMNS, solution_row, cot_table, write_tables.
+"""
+
+import logging
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from gallop.gaits import get_gait
+from gallop.metrics import lags
+from gallop.storage import atomic_path, read_solution
+
+log = logging.getLogger(__name__)
+
+COT_COLUMNS = ["gait", "style", "flights", "lead", "speed", "success", "solver_status", "cot",
+               "stride_period", "duty_factor", "d_f", "d_h", "d_p", "iterations",
+               "solve_time_s", "warm_start"]
+
+
+def solution_row(sol):
+    """One row of cot.csv from a solution dict."""
+    attrs = sol["attrs"]
+    gait = get_gait(attrs["gait"])
+    m = lags(sol["footfall"])
+    return dict(gait=gait.id, style=gait.style, flights=gait.flights, lead=gait.lead,
+                speed=round(float(attrs["speed"]), 2), success=bool(attrs["success"]),
+                solver_status=attrs["solver_status"], cot=float(attrs["cot"]),
+                stride_period=float(sol["t"][-1] - sol["t"][0]), duty_factor=m["duty_factor"],
+                d_f=m["d_f"], d_h=m["d_h"], d_p=m["d_p"], iterations=int(attrs["iterations"]),
+                solve_time_s=float(attrs["solve_time_s"]), warm_start=attrs["warm_start"])
+
+
+def cot_table(paths):
+    rows = [solution_row(read_solution(p)) for p in paths]
+    table = pd.DataFrame(rows, columns=COT_COLUMNS)
+    return table.sort_values(["gait", "speed"]).reset_index(drop=True)
+
+
+def feasible_ranges(table):
+    """Per gait: converged points, slowest and fastest converged speed (m/s)."""
+    ok = table[table.success]
+    out = table.groupby("gait").size().rename("attempted").to_frame()
+    out["converged"] = ok.groupby("gait").size()
+    out["min_speed"] = ok.groupby("gait").speed.min()
+    out["max_speed"] = ok.groupby("gait").speed.max()
+    out["min_cot"] = ok.groupby("gait").cot.min()
+    return out.fillna({"converged": 0}).reset_index()
+
+
+def benchmark_table(paths):
+    """Snakemake benchmark files (one TSV each, path .../{gait}/v{speed}.tsv)."""
+    rows = []
+    for p in paths:
+        p = Path(p)
+        bench = pd.read_csv(p, sep="\t")
+        bench.insert(0, "speed", float(p.stem[1:]))
+        bench.insert(0, "gait", p.parent.name)
+        rows.append(bench)
+    return pd.concat(rows, ignore_index=True) if rows else pd.DataFrame()
+
+
+def _write_csv(frame, path):
+    with atomic_path(path) as tmp:
+        frame.to_csv(tmp, index=False)
+
+
+def verify_table(paths):
+    """One row per `gallop verify` report (path .../{gait}/v{speed}.txt)."""
+    rows = []
+    for p in paths:
+        p = Path(p)
+        lines = p.read_text().splitlines()
+        failed = [ln[5:].split(":")[0] for ln in lines if ln.startswith("FAIL ")]
+        rows.append(dict(gait=p.parent.name, speed=float(p.stem[1:]), passed=not failed,
+                         failed_checks="; ".join(failed)))
+    return pd.DataFrame(rows, columns=["gait", "speed", "passed", "failed_checks"])
+
+
+def write_tables(solutions, outdir, benchmarks=(), verify=()):
+    """cot.csv, cot_wide.csv (speed x gait), feasible_range.csv, benchmarks.csv, verify.csv."""
+    outdir = Path(outdir)
+    table = cot_table(solutions)
+    _write_csv(table, outdir / "cot.csv")
+    wide = table.assign(cot=np.where(table.success, table.cot, np.nan)).pivot(
+        index="speed", columns="gait", values="cot").reset_index()
+    _write_csv(wide, outdir / "cot_wide.csv")
+    _write_csv(feasible_ranges(table), outdir / "feasible_range.csv")
+    _write_csv(benchmark_table(benchmarks), outdir / "benchmarks.csv")
+    _write_csv(verify_table(verify), outdir / "verify.csv")
+    log.info("wrote tables of %d solutions to %s", len(table), outdir)
+    return table

@@ -1,0 +1,56 @@
+# Config validation, the sweep grid and the continuation input function.
+from pathlib import Path
+
+from snakemake.utils import validate
+
+from gallop.config import speed_grid, validate_config
+
+validate(config, "../schemas/config.schema.yaml")
+validate_config(config)  # cross-key rules (seed inside the sweep, ordered bounds)
+
+SPEEDS = [f"{s:.2f}" for s in speed_grid(config["speeds"])]
+SEED = f"{config['speeds']['seed']:.2f}"
+GAITS = config["gaits"]
+
+
+wildcard_constraints:
+    gait=r"[TR]G[0GE2](-FL)?",
+    speed=r"\d+\.\d\d",
+
+
+def solution_path(gait, speed):
+    return f"results/solutions/{gait}/v{speed}.h5"
+
+
+def previous_speed_solution(wildcards):
+    """The neighbour toward the seed speed: the continuation chain's previous link.
+
+    The seed has none (solved cold). A failed neighbour still serves: `gallop solve`
+    follows its `warm_start` record back to the nearest successful solution.
+    """
+    i, seed = SPEEDS.index(wildcards.speed), SPEEDS.index(SEED)
+    if i == seed:
+        return {}
+    return {"warm": solution_path(wildcards.gait, SPEEDS[i - 1 if i > seed else i + 1])}
+
+
+def all_solutions():
+    return [solution_path(g, s) for g in GAITS for s in SPEEDS]
+
+
+def all_benchmarks():
+    return [f"results/benchmarks/solve/{g}/v{s}.tsv" for g in GAITS for s in SPEEDS]
+
+
+rule resolved_config:
+    """The merged configuration of this run, read by every `gallop` call."""
+    output:
+        "results/config.yaml",
+    params:
+        config=config,
+    log:
+        "logs/resolved_config.log",
+    run:
+        from gallop.config import write_config
+
+        write_config(params.config, output[0])

@@ -1,0 +1,21 @@
+# Figures of the sweep (PNG for the report, PDF beside them).
+FIGURES = ["cot_vs_speed", "torso_motion", "gait_diagrams", "duty_period"]
+
+
+rule figures:
+    input:
+        table=rules.aggregate.output.cot,
+        solutions=all_solutions(),
+        config=rules.resolved_config.output,
+    output:
+        **{
+            name: report(f"results/figures/{name}.png", caption=f"../report/{name}.rst",
+                         category="Figures")
+            for name in FIGURES
+        },
+        pdf=[f"results/figures/{name}.pdf" for name in FIGURES],
+    log:
+        "logs/figures.log",
+    shell:
+        "gallop figures --table {input.table} {input.solutions} --config {input.config} "
+        "--outdir results/figures > {log} 2>&1"

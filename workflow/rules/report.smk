@@ -1,0 +1,2 @@
+# `snakemake --report results/report.html` gathers every output marked with report().
+report: "../report/workflow.rst"

@@ -1,0 +1,43 @@
+# One solve per (gait, speed), chained from the seed speed outward.
+
+
+rule solve:
+    input:
+        unpack(previous_speed_solution),
+        config=rules.resolved_config.output,
+    output:
+        solution="results/solutions/{gait}/v{speed}.h5",
+    params:
+        warm=lambda wildcards, input: f"--warm-start {input.warm}" if "warm" in input.keys() else "",
+    log:
+        "logs/solve/{gait}/v{speed}.log",
+    benchmark:
+        "results/benchmarks/solve/{gait}/v{speed}.tsv"
+    threads: 1
+    resources:
+        runtime=60,
+        mem_mb=3000,
+        cpus_per_task=1,
+    shell:
+        # exit 3 = did not converge: the file records it and the chain goes on
+        "OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 "
+        "gallop --log-level INFO solve --gait {wildcards.gait} --speed {wildcards.speed} "
+        "--config {input.config} {params.warm} --out {output.solution} > {log} 2>&1 "
+        "|| test $? -eq 3"
+
+
+rule verify:
+    input:
+        solution=rules.solve.output.solution,
+    output:
+        report="results/verify/{gait}/v{speed}.txt",
+    log:
+        "logs/verify/{gait}/v{speed}.log",
+    threads: 1
+    resources:
+        runtime=10,
+        mem_mb=1000,
+    shell:
+        # exit 1 = a check failed: recorded in the report, not a crashed workflow
+        "gallop verify {input.solution} > {output.report}.tmp 2> {log} || test $? -eq 1; "
+        "mv {output.report}.tmp {output.report}"
