@@ -57,6 +57,25 @@ def _load_config(path):
     return load_config(path)
 
 
+def _last_success(seed, path):
+    """Follow the warm-start records of failed solves back to a converged one.
+
+    A failed solve stores the file it started from, so a chain continues from the
+    nearest success between it and the seed; (None, None) when there is none.
+    """
+    from gallop.storage import read_solution
+
+    seen = set()
+    while not seed["attrs"]["success"]:
+        log.warning("%s did not converge; following its warm start", path)
+        path = seed["attrs"]["warm_start"]
+        if path == "cold" or path in seen or not Path(path).is_file():
+            return None, None
+        seen.add(path)
+        seed = read_solution(path)
+    return seed, path
+
+
 def cmd_solve(args):
     from gallop.gaits import get_gait
     from gallop.storage import read_solution
@@ -66,15 +85,16 @@ def cmd_solve(args):
     lo, hi = config["speeds"]["search_min"], config["speeds"]["search_max"]
     if not lo <= args.speed <= hi:
         raise InputError(f"speed {args.speed} m/s outside the search range [{lo}, {hi}] of the config")
-    seed = None
+    seed, seed_path = None, args.warm_start
     if args.warm_start:
         seed = read_solution(args.warm_start)
         if seed["attrs"]["gait"] != gait.id:
             raise InputError(f"warm-start file {args.warm_start} is gait "
                              f"{seed['attrs']['gait']}, not {gait.id}")
+        seed, seed_path = _last_success(seed, args.warm_start)
     from gallop.study import solve_to_file
 
-    result = solve_to_file(config, gait, args.speed, args.out, seed, args.warm_start,
+    result = solve_to_file(config, gait, args.speed, args.out, seed, seed_path,
                            _provenance(config))
     print(f"{gait.id} v={args.speed:.2f} m/s {result.status} CoT={result.cot:.4f} "
           f"iterations={result.iterations} time={result.solve_time_s:.1f}s -> {args.out}")

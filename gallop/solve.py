@@ -101,7 +101,7 @@ def solve_cold(tr, config, accept=None):
         guess = guess_trajectory(tr.robot, tr.gait, tr.speed, tr.intervals, config["guess"], period)
         x0 = tr.pack(guess)
         first = _run(tr, "torque", x0, config["solver"], config["solver"]["max_iter"])
-        result = _combine(first, _run(tr, "cot", first.x, config["solver"],
+        result = _combine(first, _run(tr, "cot", tr.reset_power_slacks(first.x), config["solver"],
                                       config["solver"]["max_iter"]))
         ok = result.success and (accept is None or accept(result))
         if best is None or (ok and (not best[0] or result.cot < best[1].cot)):

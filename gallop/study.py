@@ -20,9 +20,11 @@ def build_problem(config, gait, speed):
     from gallop.robot import build_robot
     from gallop.transcription import build_nlp
 
+    from gallop.config import REPO_ROOT
+
     robot = build_robot(config)
-    funcs = node_functions(robot, build_dynamics(robot), config["solver"]["compile"],
-                           config["solver"]["cache_dir"])
+    cache = REPO_ROOT / config["solver"]["cache_dir"]  # relative paths: from the repository
+    funcs = node_functions(robot, build_dynamics(robot), config["solver"]["compile"], cache)
     return robot, build_nlp(robot, funcs, gait, speed, config)
 
 

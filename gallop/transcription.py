@@ -146,7 +146,9 @@ class Transcription:
         lbx[first[[0, 3]]], ubx[first[[0, 3]]] = 0.0, 0.0  # x = 0 and yaw = 0 at stride start
         for e, event in enumerate(self.gait.events):
             if event.kind == "touchdown":
-                lbx[lay.index(f"impulse{e}")[:4, 0]] = 0.0  # landing foot inside the pyramid
+                idx = lay.index(f"impulse{e}")[:, 0]
+                lbx[idx[:4]] = 0.0  # landing foot inside the pyramid
+                lbx[idx[4 + 2::3]] = 0.0  # feet already in stance: compressive (a single bound)
         self.lbx, self.ubx = lbx, ubx
 
     def domain(self, d, x=None):
@@ -172,8 +174,10 @@ class Transcription:
 
         The landing foot's impulse is a non-negative combination of the friction
         pyramid's edges (unilateral and within friction with bounds only, so no
-        degenerate apex rows when it vanishes). Feet already in stance take whatever
-        impulse keeps them still, as in FROST's impact map; `verify` reports its sign.
+        degenerate apex rows when it vanishes). Feet already in stance take a
+        compressive impulse with free tangential part (a pyramid there would be
+        degenerate where that impulse vanishes, which it usually does); `verify`
+        checks the friction of every impulse.
         """
         x = self.x if x is None else x
         w = self.layout.view(x, f"impulse{e}")
@@ -326,8 +330,8 @@ class Transcription:
         w = self.config["objective"]["torque_regularisation"]
         return {
             "cot": cot + w * torque_sq / (mg * x_end),
-            # the CoT term keeps the power slacks tied to |u qdot| in this stage too
-            "torque": torque_norm / self.period() + cot,
+            # power slacks play no part here; solve.py resets them to |u qdot| afterwards
+            "torque": torque_norm / self.period(),
             "cot_only": cot,
         }
 
@@ -388,6 +392,14 @@ class Transcription:
         for e, event in enumerate(self.gait.events):
             if event.kind == "touchdown":
                 x[lay.index(f"impulse{e}")[:, 0]] = self.impulse_weights(e, traj["impulse"][e])
+        return x
+
+    def reset_power_slacks(self, x):
+        """Copy of `x` with every power slack set to |u qdot| of its node."""
+        x = np.array(x, float)
+        for d in range(self.gait.n_domains):
+            D = {k: np.array(v) for k, v in self.domain(d, ca.DM(x)).items() if k in ("u", "v")}
+            x[self.layout.index(f"s{d}")] = np.abs(D["u"] * D["v"][6:]) / S_SCALE
         return x
 
     def node_counts(self):

@@ -100,7 +100,7 @@ def _consistency(sol):
     return worst
 
 
-def _events(robot, sol, kin):
+def _events(robot, sol, kin, mu):
     """Impact map at touchdowns, continuity at liftoffs; energy absorbed (J)."""
     data = robot.model.createData()
     dom, c = sol["domain"], sol["contact"].astype(bool)
@@ -121,7 +121,9 @@ def _events(robot, sol, kin):
             lam = np.linalg.solve(Jc @ Minv_JT, -Jc @ vm)
             v_expected = vm + Minv_JT @ lam
             worst_v = max(worst_v, np.abs(vp - v_expected).max())
-            worst_lam = max(worst_lam, -lam.reshape(-1, 3)[:, 2].min())
+            lam3 = lam.reshape(-1, 3)
+            worst_lam = max(worst_lam, -lam3[:, 2].min(),
+                            (np.abs(lam3[:, :2]).max(axis=1) - mu * lam3[:, 2]).max())
             lost += 0.5 * vm @ M @ vm - 0.5 * v_expected @ M @ v_expected
         else:
             worst_v = max(worst_v, np.abs(vp - vm).max())
@@ -162,12 +164,12 @@ def verify_solution(sol, config):
                      tols["dynamics_residual"])]
     checks += _stance_feet(robot, sol, kin, tols)
     checks.append(_check("collocation consistency", _consistency(sol), tols["consistency"]))
-    dv, dq, dlam, lost, lift = _events(robot, sol, kin)
+    mu = config["bounds"]["friction"] / np.sqrt(2.0)
+    dv, dq, dlam, lost, lift = _events(robot, sol, kin, mu)
     checks += [_check("impact map and event continuity (m/s)", dv, tols["impact"]),
                _check("periodicity and position continuity", dq, tols["periodicity"]),
-               _check("impulses compressive (N s)", max(0.0, dlam), tols["force"]),
+               _check("impulses compressive and within friction (N s)", max(0.0, dlam), tols["force"]),
                _check("liftoff force zero (N)", lift, tols["force"])]
-    mu = config["bounds"]["friction"] / np.sqrt(2.0)
     force, limits = _forces_and_limits(robot, sol, mu)
     checks += [_check("unilateral forces and friction pyramid (N)", force, tols["force"]),
                _check("torque, speed and joint limits (relative)", limits, tols["limits"])]
