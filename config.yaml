@@ -67,6 +67,7 @@ solver:
   max_iter_warm: 1000
   linear_solver: mumps
   objective_scale: 100.0     # Ipopt obj_scaling_factor
+  mu_strategy: adaptive      # Ipopt barrier update (adaptive: fewer iterations here)
   print_level: 0
   compile: true              # compile the NLP's functions with gcc (cached on disk)
   cache_dir: .gallop-cache

@@ -48,6 +48,7 @@ def ipopt_options(solver_cfg, warm, max_iter):
         # term outweighs their objective gradient and holds them far above |u qdot|
         "ipopt.obj_scaling_factor": solver_cfg["objective_scale"],
         "ipopt.mumps_mem_percent": 200,
+        "ipopt.mu_strategy": solver_cfg["mu_strategy"],
         "print_time": False,
     }
     if warm:
@@ -70,7 +71,8 @@ def _run(tr, stage, x0, solver_cfg, max_iter, lam=None):
     elapsed = time.perf_counter() - start
     stats = solver.stats()
     x = np.array(sol["x"]).ravel()
-    cot = float(ca.Function("cot", [tr.x], [tr.objectives["cot_only"]])(x))
+    # CoT of the trajectory itself (slacks at |u qdot|, which the torque stage leaves loose)
+    cot = float(ca.Function("cot", [tr.x], [tr.objectives["cot_only"]])(tr.reset_power_slacks(x)))
     log.info("%s stage: %s, %d iterations, %.1f s, CoT %.4f", stage, stats["return_status"],
              stats["iter_count"], elapsed, cot)
     success = stats["return_status"] == "Solve_Succeeded" or (

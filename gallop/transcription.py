@@ -4,14 +4,16 @@ Transcription: Hermite-Simpson in separated form on (q, v) and (v, a) per interv
 with knots and midpoints all stored nodes. At every node the full inverse dynamics
 holds, M(q) a + h(q, v) = S^T u + sum_stance J_i^T f_i.
 
-Contact without redundancy: a stance foot is constrained at the *acceleration* level
-at every node (J a + dJ v = 0, the index-1 form); its position is fixed once, at its
-touchdown knot (height = foot radius), and its velocity is zeroed by the impact map
-(J_c v+ = 0 for every foot in stance after the event). Pinning positions and
-velocities at every node as well would repeat these conditions up to O(h^4) and make
-the constraint Jacobian nearly singular; with one condition per level there is none
-to repeat. What remains is integration drift of the stance feet, which `verify`
-measures at every stored node.
+Contact without redundancy: a stance foot's position is fixed once, at its touchdown
+knot (height = foot radius); its velocity is zero at every node, the first node of a
+domain through the event (impact map J_c v+ = 0 at a touchdown, continuity at a
+liftoff) and the others by J v = 0; and its acceleration J a + dJ v = 0 at the first
+node of each domain. For a linear constraint this set is exactly determined: pinning
+positions at every node as well repeats the velocity conditions (the Jacobian turns
+nearly singular and Ipopt stalls), while acceleration-level pinning alone lets the
+optimiser accumulate foot velocity between nodes (measured: 0.4 m/s, 2 cm of slip on
+a coarse grid, and a CoT half the true one). What remains is the position drift of
+the velocity-level form, which `verify` measures at every stored node.
 
 The CoT objective integrates |u_j qdot_j| by Simpson's rule over the stored nodes, with
 the exact slack form s_j >= +-u_j qdot_j (s_j = |u_j qdot_j| at the optimum), so the
@@ -220,8 +222,16 @@ class Transcription:
             con.add(f"dynamics{d}", out[NODE_OUT["residual"], :], 0.0, 0.0)
             stance = self.gait.stances[d]
             if stance:
+                rows = _foot_rows(stance)
+                # velocity-level pinning at every node but the first, whose foot velocity
+                # the impact map or the velocity continuity of the event already fixes;
+                # one acceleration condition per domain removes the discrete mode
+                # (constant J a at knots, -J a / 2 at midpoints) that velocity pinning
+                # leaves in Hermite-Simpson
+                vel = out[NODE_OUT["foot_vel"], :]
+                con.add(f"stance_velocity{d}", vel[rows, 1:], 0.0, 0.0)
                 acc = out[NODE_OUT["foot_acc"], :]
-                con.add(f"stance_acceleration{d}", acc[_foot_rows(stance), :], 0.0, 0.0)
+                con.add(f"stance_acceleration{d}", acc[rows, 0], 0.0, 0.0)
                 # the liftoff node's force is fixed at 0: no pyramid there (constant rows)
                 lifting = self.gait.events[d].foot if self.gait.events[d].kind == "liftoff" else None
                 for foot in sorted(stance, key=FEET.index):

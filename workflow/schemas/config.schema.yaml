@@ -112,7 +112,7 @@ properties:
   solver:
     type: object
     additionalProperties: false
-    required: [tol, constr_viol_tol, max_iter, max_iter_warm, linear_solver, objective_scale,
+    required: [tol, constr_viol_tol, max_iter, max_iter_warm, linear_solver, objective_scale, mu_strategy,
                print_level, compile, cache_dir]
     properties:
       tol: {$ref: "#/definitions/pos"}
@@ -121,6 +121,7 @@ properties:
       max_iter_warm: {type: integer, minimum: 1}
       linear_solver: {type: string, enum: [mumps]}
       objective_scale: {$ref: "#/definitions/pos", description: "Ipopt obj_scaling_factor"}
+      mu_strategy: {type: string, enum: [monotone, adaptive]}
       print_level: {type: integer, minimum: 0, maximum: 12}
       compile: {type: boolean}
       cache_dir: {type: string}
