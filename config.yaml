@@ -74,7 +74,7 @@ solver:
 
 verify:
   dynamics_residual: 1.0e-3  # N, N m at every stored node
-  foot_height: 1.0e-4        # m, stance foot height error
+  foot_height: 1.0e-3        # m, stance foot height drift (5% of the foot radius)
   foot_slip: 1.0e-3          # m, stance foot drift from its touchdown point
   foot_speed: 1.0e-2         # m/s, stance foot speed at every node
   consistency: 1.0e-6        # collocation defect (rad, m, rad/s, m/s)

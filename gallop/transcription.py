@@ -119,8 +119,8 @@ class Transcription:
             for name, rows in (("q", 18), ("v", 18), ("a", 18), ("u", 12), ("f", 12), ("s", 12)):
                 lay.add(f"{name}{d}", rows, n)
         for e, event in enumerate(self.gait.events):
-            if event.kind == "touchdown":  # 4 edge weights (landing foot) + 3 per old foot
-                lay.add(f"impulse{e}", 4 + 3 * len(self._old_feet(e)))
+            if event.kind == "touchdown":  # 4 pyramid-edge weights per foot in stance after
+                lay.add(f"impulse{e}", 4 * (1 + len(self._old_feet(e))))
 
     def _bounds(self):
         lay, r, b = self.layout, self.robot, self.config["bounds"]
@@ -148,9 +148,7 @@ class Transcription:
         lbx[first[[0, 3]]], ubx[first[[0, 3]]] = 0.0, 0.0  # x = 0 and yaw = 0 at stride start
         for e, event in enumerate(self.gait.events):
             if event.kind == "touchdown":
-                idx = lay.index(f"impulse{e}")[:, 0]
-                lbx[idx[:4]] = 0.0  # landing foot inside the pyramid
-                lbx[idx[4 + 2::3]] = 0.0  # feet already in stance: compressive (a single bound)
+                lbx[lay.index(f"impulse{e}")] = 0.0  # inside the friction pyramid
         self.lbx, self.ubx = lbx, ubx
 
     def domain(self, d, x=None):
@@ -174,35 +172,28 @@ class Transcription:
     def impulse(self, e, x=None):
         """(12,) impulse (N s, world) of touchdown e, zero for feet not in stance after it.
 
-        The landing foot's impulse is a non-negative combination of the friction
-        pyramid's edges (unilateral and within friction with bounds only, so no
-        degenerate apex rows when it vanishes). Feet already in stance take a
-        compressive impulse with free tangential part (a pyramid there would be
-        degenerate where that impulse vanishes, which it usually does); `verify`
-        checks the friction of every impulse.
+        Each foot's impulse is a non-negative combination of the friction pyramid's
+        edges: unilateral and within friction with bounds only, so there are no
+        degenerate apex rows where an impulse vanishes (as the old stance feet's do).
         """
         x = self.x if x is None else x
         w = self.layout.view(x, f"impulse{e}")
-        landing = self.gait.events[e].foot
-        old = self._old_feet(e)
-        blocks = []
-        for f in FEET:
-            if f == landing:
-                blocks.append(ca.mtimes(ca.DM(self._edges()), w[:4]))
-            elif f in old:
-                k = 4 + 3 * old.index(f)
-                blocks.append(w[k:k + 3])
-            else:
-                blocks.append(ca.DM.zeros(3))
+        feet = [self.gait.events[e].foot] + self._old_feet(e)
+        edges = ca.DM(self._edges())
+        blocks = [ca.mtimes(edges, w[4 * feet.index(f):4 * feet.index(f) + 4]) if f in feet
+                  else ca.DM.zeros(3) for f in FEET]
         return self.robot.mass * ca.vertcat(*blocks)
 
     def impulse_weights(self, e, impulse):
-        """Impulse variables reproducing a (4, 3) impulse (inverse of `impulse`)."""
+        """Edge weights reproducing a (4, 3) impulse (inverse of `impulse`), clipped at 0."""
         mu = self.config["bounds"]["friction"] / np.sqrt(2.0)
         lam = np.asarray(impulse) / self.robot.mass
-        lx, ly, lz = lam[FEET.index(self.gait.events[e].foot)]
-        beta = lz / 4 + lx / (4 * mu) * np.array([1, 1, -1, -1]) + ly / (4 * mu) * np.array([1, -1, 1, -1])
-        return np.concatenate([np.maximum(beta, 0.0)] + [lam[FEET.index(f)] for f in self._old_feet(e)])
+        out = []
+        for f in [self.gait.events[e].foot] + self._old_feet(e):
+            lx, ly, lz = lam[FEET.index(f)]
+            beta = lz / 4 + lx / (4 * mu) * np.array([1, 1, -1, -1]) + ly / (4 * mu) * np.array([1, -1, 1, -1])
+            out.append(np.maximum(beta, 0.0))
+        return np.concatenate(out)
 
     # -- constraints ----------------------------------------------------------------
     def _node_outputs(self, d):
