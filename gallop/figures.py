@@ -32,8 +32,8 @@ def plot_cot(table, ax=None):
     ok = table[table.success]
     for gait, rows in ok.groupby("gait"):
         rows = rows.sort_values("speed")
-        ax.plot(rows.speed, rows.cot, STYLE_LINES[rows.style.iloc[0]],
-                color=FLIGHT_COLOURS[rows.flights.iloc[0]], marker=".", label=gait)
+        ax.plot(rows.speed, rows.cot, STYLE_LINES[rows["style"].iloc[0]],
+                color=FLIGHT_COLOURS[rows["flights"].iloc[0]], marker=".", label=gait)
     ax.set_xlabel("forward speed (m/s)")
     ax.set_ylabel("cost of transport (-)")
     ax.grid(alpha=0.3)
@@ -52,10 +52,12 @@ def plot_torso(solutions, speed):
             for row, (k, name) in enumerate(((5, "roll"), (4, "pitch"), (3, "yaw"))):
                 axes[row, col].plot(phase, np.degrees(sol["q"][:, k]), STYLE_LINES[gait[0]],
                                     color=FLIGHT_COLOURS[flights], label=gait)
-                axes[row, col].set_ylabel(f"{name} (deg)") if col == 0 else None
         axes[0, col].set_title(f"{flights} at {speed:.1f} m/s")
+        for row, name in enumerate(("roll", "pitch", "yaw")):
+            axes[row, col].set_ylabel(f"{name} (deg)")
         axes[-1, col].set_xlabel("stride phase (-)")
-        axes[0, col].legend(fontsize=8)
+        if axes[0, col].get_legend_handles_labels()[0]:
+            axes[0, col].legend(fontsize=8)
     return fig
 
 
@@ -80,9 +82,9 @@ def plot_duty_period(table, ax=None):
     ok = table[table.success]
     for gait, rows in ok.groupby("gait"):
         rows = rows.sort_values("speed")
-        kw = dict(color=FLIGHT_COLOURS[rows.flights.iloc[0]], label=gait, marker=".")
-        axes[0].plot(rows.speed, rows.duty_factor, STYLE_LINES[rows.style.iloc[0]], **kw)
-        axes[1].plot(rows.speed, rows.stride_period, STYLE_LINES[rows.style.iloc[0]], **kw)
+        kw = dict(color=FLIGHT_COLOURS[rows["flights"].iloc[0]], label=gait, marker=".")
+        axes[0].plot(rows.speed, rows.duty_factor, STYLE_LINES[rows["style"].iloc[0]], **kw)
+        axes[1].plot(rows.speed, rows.stride_period, STYLE_LINES[rows["style"].iloc[0]], **kw)
     axes[0].set_ylabel("mean duty factor (-)")
     axes[1].set_ylabel("stride period (s)")
     for a in axes:
