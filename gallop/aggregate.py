@@ -1,4 +1,4 @@
-"""Tables of the sweep (SPEC section 5) from the solution and benchmark files.
+"""Tables of the sweep from the solution and benchmark files.
 
 Public names: COT_COLUMNS, solution_row, cot_table, write_tables.
 """

@@ -1,4 +1,4 @@
-"""The 16 gallops as contact schedules (SPEC section 2). Pure data.
+"""The 16 gallops as contact schedules. Pure data.
 
 A gallop is (style, flights, lead): style T(ransverse) or R(otary); flights G0 (none),
 GG (one gathered), GE (one extended), G2 (both); lead FR or FL (fore foot landing

@@ -1,4 +1,4 @@
-"""Initial guess of a stride from the gait definition alone (SPEC section 3).
+"""Initial guess of a stride from the gait definition alone.
 
 The base moves straight at the target speed at a fixed height; each foot is under
 its hip at mid-stance and swings on a raised cosine between stances; the legs follow

@@ -1,4 +1,4 @@
-"""Footfall metrics and gait classification (SPEC section 2), CoT and torso ranges.
+"""Footfall metrics and gait classification, CoT and torso ranges.
 
 Footfall: per foot (FR, FL, RR, RL) the touchdown and liftoff times as stride
 fractions, the stride starting at FR touchdown.

@@ -1,4 +1,4 @@
-"""HDF5 solution files (SPEC section 5): atomic write, schema-checked read.
+"""HDF5 solution files: atomic write, schema-checked read.
 
 Layout: attrs schema, gait, speed, success, solver_status, cot, iterations,
 solve_time_s, warm_start, provenance (+ impact_energy_loss_J, mirrored, intervals);
@@ -51,7 +51,7 @@ def write_solution(path, sol, names, joint_names):
     sol : dict
         Arrays t (N,), q, v, a (N, 18), u (N, 12), f (N, 4, 3), contact (N, 4),
         domain (N,), footfall (4, 2), durations (8,), impulse (8, 4, 3), optional
-        lam_x, lam_g; and the attrs of SPEC 5 (plus any extra scalar attrs).
+        lam_x, lam_g; and the attrs of the gallop.solution/1 layout (plus any extra scalar attrs).
     names : list of 18 coordinate names; joint_names : list of 12.
     """
     with atomic_path(path) as tmp, h5py.File(tmp, "w") as h5:

@@ -29,7 +29,7 @@ def build_problem(config, gait, speed):
 
 
 def solution_record(tr, result, attrs):
-    """Solution dict (SPEC 5) of a SolveResult on transcription `tr`."""
+    """Solution dict (gallop.solution/1 layout) of a SolveResult on transcription `tr`."""
     traj = tr.unpack(result.x)
     traj["footfall"] = footfall_from_events(tr.gait, traj["durations"])
     traj.update(x=result.x, lam_x=result.lam_x, lam_g=result.lam_g)

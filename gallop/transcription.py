@@ -1,4 +1,4 @@
-"""Direct collocation of one gallop's periodic stride as an NLP (SPEC section 3).
+"""Direct collocation of one gallop's periodic stride as an NLP.
 
 Transcription: Hermite-Simpson in separated form on (q, v) and (v, a) per interval,
 with knots and midpoints all stored nodes. At every node the full inverse dynamics

@@ -1,4 +1,4 @@
-"""The built model carries the study's parameters (SPEC section 1)."""
+"""The built model carries the study's parameters."""
 
 import numpy as np
 import pinocchio as pin
