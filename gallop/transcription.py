@@ -350,7 +350,7 @@ class Transcription:
         return np.concatenate(t)
 
     def unpack(self, x):
-        """Trajectory dict (SPEC 5 arrays) from a numeric decision vector."""
+        """Trajectory dict (the arrays of a solution file) from a numeric decision vector."""
         x = ca.DM(x)
         out = {k: [] for k in "qvauf"}
         contact, domain = [], []
