@@ -59,6 +59,7 @@ guess:
   base_height: 0.28          # m
   swing_height: 0.06         # m, peak lift of a swing foot above its stance height
   single_fraction: 0.16      # share of the stride per single-stance domain (the rest split evenly)
+  coarse_grid: {intervals_single: 3, intervals_other: 2}   # cold solves start here, then refine
 
 solver:
   tol: 1.0e-8

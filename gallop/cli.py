@@ -6,15 +6,22 @@ Exit codes: 0 success; 1 verify found a failing check; 2 bad input (nothing writ
 Public names: main.
 """
 
-import argparse
-import json
-import logging
-import math
-import subprocess
-import sys
-from pathlib import Path
+import os
 
-from gallop.errors import GallopError, InputError
+# One thread per solve, set before numpy or casadi load their BLAS: with two OpenBLAS
+# threads the same solve was seen to end in different local optima (CoT 0.121 vs
+# 0.137, TG2 on the test grid), with one thread it is repeatable.
+for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
+
+import argparse  # noqa: E402
+import logging  # noqa: E402
+import math  # noqa: E402
+import subprocess  # noqa: E402
+import sys  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+from gallop.errors import GallopError, InputError  # noqa: E402
 
 log = logging.getLogger("gallop")
 

@@ -90,21 +90,45 @@ def _combine(first, second):
     return second
 
 
+def _cold_stages(tr, config, period):
+    """Squared-torque stage, then CoT stage, from the generated guess."""
+    guess = guess_trajectory(tr.robot, tr.gait, tr.speed, tr.intervals, config["guess"], period)
+    first = _run(tr, "torque", tr.pack(guess), config["solver"], config["solver"]["max_iter"])
+    return _combine(first, _run(tr, "cot", tr.reset_power_slacks(first.x), config["solver"],
+                                config["solver"]["max_iter"]))
+
+
+def _coarse_first(tr, config, period):
+    """Grid continuation: solve on `guess.coarse_grid`, then refine onto tr's grid.
+
+    Measured: RG2 at 2 m/s on the default grid did not converge cold within 40 min,
+    but did in 985 iterations (375 s) from its 3/2-grid solution (119 s).
+    """
+    from gallop.transcription import build_nlp
+
+    coarse_cfg = dict(config, grid=config["guess"]["coarse_grid"])
+    coarse = build_nlp(tr.robot, tr.funcs, tr.gait, tr.speed, coarse_cfg)
+    first = _cold_stages(coarse, coarse_cfg, period)
+    x0, _ = warm_start_vector(tr, coarse.unpack(first.x))
+    return _combine(first, _run(tr, "cot", x0, config["solver"], config["solver"]["max_iter"]))
+
+
 def solve_cold(tr, config, accept=None):
     """Cold solve of a transcription from generated guesses.
+
+    When `guess.coarse_grid` is set and differs from the grid, each guess is solved
+    on that grid first and refined (grid continuation).
 
     Parameters
     ----------
     accept : callable(SolveResult) -> bool, optional
         Independent check of a converged result (e.g. verify); the best accepted one wins.
     """
+    coarse = config["guess"].get("coarse_grid")
+    staged = _coarse_first if coarse and coarse != config["grid"] else _cold_stages
     best = None
     for period in config["guess"]["stride_periods"]:
-        guess = guess_trajectory(tr.robot, tr.gait, tr.speed, tr.intervals, config["guess"], period)
-        x0 = tr.pack(guess)
-        first = _run(tr, "torque", x0, config["solver"], config["solver"]["max_iter"])
-        result = _combine(first, _run(tr, "cot", tr.reset_power_slacks(first.x), config["solver"],
-                                      config["solver"]["max_iter"]))
+        result = staged(tr, config, period)
         ok = result.success and (accept is None or accept(result))
         if best is None or (ok and (not best[0] or result.cot < best[1].cot)):
             best = (ok, result)

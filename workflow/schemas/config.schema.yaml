@@ -109,6 +109,14 @@ properties:
       base_height: {$ref: "#/definitions/pos", description: "m"}
       swing_height: {$ref: "#/definitions/pos", description: "m"}
       single_fraction: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 0.25}
+      coarse_grid:
+        description: grid of the first cold solve, refined onto `grid` (omit to solve on `grid` directly)
+        type: object
+        additionalProperties: false
+        required: [intervals_single, intervals_other]
+        properties:
+          intervals_single: {type: integer, minimum: 1}
+          intervals_other: {type: integer, minimum: 1}
   solver:
     type: object
     additionalProperties: false
