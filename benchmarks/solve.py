@@ -46,7 +46,7 @@ def main():
     from gallop.config import load_config, merge
     from gallop.gaits import FR_FIRST_IDS, get_gait
     from gallop.storage import read_solution
-    from gallop.study import solve_to_file
+    from gallop.study import build_problem, solve_to_file
 
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--config", type=Path)
@@ -64,12 +64,11 @@ def main():
     cold_t, warm_t = [], []
     for gid in args.gaits:
         gait = get_gait(gid)
+        _, tr = build_problem(config, gait, 2.0)  # for the NLP size only
         seed = args.out / gid / "v2.00.h5"
         cold = solve_to_file(config, gait, 2.0, seed)
         warm = solve_to_file(config, gait, 2.1, args.out / gid / "v2.10.h5", read_solution(seed), seed) \
             if cold.success else None
-        from gallop.study import build_problem
-        _, tr = build_problem(config, gait, 2.0)
         row = (f"{gid:5s} {tr.layout.size:5d} {tr.lbg.size:5d} {cold.solve_time_s:7.1f} "
                f"{cold.iterations:7d}  {cold.status[:18]:18s} ")
         cold_t.append(cold.solve_time_s)

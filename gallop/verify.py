@@ -59,7 +59,7 @@ def _dynamics(robot, sol, kin):
         res -= sum(kin.J[i, j].T @ sol["f"][i, j] for j in range(4))
         if np.abs(res).max() > worst:
             worst, where = np.abs(res).max(), i
-    return worst, f"node {where}"
+    return worst, where
 
 
 def _stance_feet(robot, sol, kin, tols):
@@ -160,8 +160,9 @@ def verify_solution(sol, config):
     robot = build_robot(config)
     tols = config["verify"]
     kin = _Kinematics(robot, sol["q"], sol["v"])
-    checks = [_check("inverse dynamics residual (N, N m)", *_dynamics(robot, sol, kin)[:1],
-                     tols["dynamics_residual"])]
+    residual, node = _dynamics(robot, sol, kin)
+    checks = [_check("inverse dynamics residual (N, N m)", residual, tols["dynamics_residual"],
+                     f"worst at node {node}")]
     checks += _stance_feet(robot, sol, kin, tols)
     checks.append(_check("collocation consistency", _consistency(sol), tols["consistency"]))
     mu = config["bounds"]["friction"] / np.sqrt(2.0)

@@ -20,7 +20,6 @@ rule solve:
         cpus_per_task=1,
     shell:
         # exit 3 = did not converge: the file records it and the chain goes on
-        "OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 "
         "gallop --log-level INFO solve --gait {wildcards.gait} --speed {wildcards.speed} "
         "--config {input.config} {params.warm} --out {output.solution} > {log} 2>&1 "
         "|| test $? -eq 3"
