@@ -53,6 +53,7 @@ grid:
 
 objective:
   torque_regularisation: 1.0e-3   # weight of the normalised squared-torque integral added to the CoT
+  power_points: 4                 # |u qdot| on 4 + 1 equally spaced points per interval (even; gallop/quadrature.py)
 
 guess:
   stride_periods: [0.36]     # s, cold solves try each and keep the best verified solution
@@ -84,6 +85,7 @@ verify:
   limits: 1.0e-4             # relative violation of torque, speed and joint limits
   periodicity: 1.0e-5
   cot_agreement: 0.02        # relative, quadrature vs stored CoT
+  cot_interpolated: 0.03     # relative, CoT of the interpolated trajectory (64 samples per interval) vs stored
 
 validation:
   torso_speed: 5.0           # m/s, speed of the torso-motion figure

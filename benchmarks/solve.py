@@ -3,11 +3,15 @@ with --refine, the CoT change on a grid twice as fine (warm-started); and the co
 of the dynamics Jacobian per node next to pinocchio's computeRNEADerivatives.
 
     python benchmarks/solve.py [--config FILE] [--gaits TG2 RG2 ...] [--refine] [--out DIR]
+    python benchmarks/solve.py --table [--out DIR]      # the table of what has been run
 
-Prints a table; writes the solutions it makes under --out (default results/benchmark).
+Each gait's solutions go under --out/{gait}/ (default results/benchmark) with its
+measurements in benchmark.json, so gaits can be run in separate processes (one thread
+each) and a gait already measured is skipped unless --force. Every file is verified.
 """
 
 import argparse
+import json
 import statistics
 import time
 from pathlib import Path
@@ -42,51 +46,106 @@ def jacobian_cost(config):
     return ours, theirs
 
 
-def main():
-    from gallop.config import load_config, merge
-    from gallop.gaits import FR_FIRST_IDS, get_gait
+def _verified(path, config):
+    from gallop.storage import read_solution
+    from gallop.verify import verify_solution
+
+    checks, _ = verify_solution(read_solution(path), config)
+    return all(c.ok for c in checks)
+
+
+def _measure(result, path, config):
+    return {"s": round(result.solve_time_s, 1), "it": result.iterations, "status": result.status,
+            "cot": result.cot, "verify": _verified(path, config)}
+
+
+def bench_gait(config, gid, out, refine):
+    """Cold at 2.0 m/s, warm steps to 2.1 and 1.9, and optionally the refined grid."""
+    from gallop.config import merge
+    from gallop.gaits import get_gait
     from gallop.storage import read_solution
     from gallop.study import build_problem, solve_to_file
+
+    from gallop.cli import _provenance
+
+    gait = get_gait(gid)
+    _, tr = build_problem(config, gait, 2.0)
+    row = {"gait": gid, "grid": dict(config["grid"]), "vars": tr.layout.size, "cons": int(tr.lbg.size)}
+    seed = out / gid / "v2.00.h5"
+    row["cold"] = _measure(solve_to_file(config, gait, 2.0, seed, provenance=_provenance(config)),
+                           seed, config)
+    for speed in (2.1, 1.9):
+        if row["cold"]["status"] != "Solve_Succeeded":
+            break
+        path = out / gid / f"v{speed:.2f}.h5"
+        row[f"warm{speed:.1f}"] = _measure(
+            solve_to_file(config, gait, speed, path, read_solution(seed), seed, _provenance(config)),
+            path, config)
+    if refine and row["cold"]["status"] == "Solve_Succeeded":
+        fine_cfg = merge(config, {"grid": {k: 2 * v for k, v in config["grid"].items()}})
+        path = out / gid / "v2.00-fine.h5"
+        row["fine"] = _measure(solve_to_file(fine_cfg, gait, 2.0, path, read_solution(seed), seed,
+                                             _provenance(fine_cfg)), path, fine_cfg)
+        row["fine"]["grid"] = fine_cfg["grid"]
+        row["cot_change_percent"] = 100 * (row["fine"]["cot"] - row["cold"]["cot"]) / row["cold"]["cot"]
+    return row
+
+
+def _cell(m):
+    if m is None:
+        return "-", "-", "-"
+    ok = "pass" if m["verify"] else "FAIL"
+    conv = "" if m["status"] == "Solve_Succeeded" else f" ({m['status']})"
+    return f"{m['s']:.0f}", f"{m['it']}", f"{m['cot']:.4f} {ok}{conv}"
+
+
+def print_table(out):
+    rows = [json.loads(p.read_text()) for p in sorted(out.glob("*/benchmark.json"))]
+    print("| gait | vars | cons | cold s | cold it | CoT 2.0, verify | 2.1 s | 2.1 it | CoT 2.1 |"
+          " 1.9 s | 1.9 it | CoT 1.9 | fine s | fine it | CoT fine | change % |")
+    print("|" + "---|" * 16)
+    for r in rows:
+        cells = [r["gait"], str(r["vars"]), str(r["cons"])]
+        for key in ("cold", "warm2.1", "warm1.9", "fine"):
+            cells += _cell(r.get(key))
+        cells.append(f"{r['cot_change_percent']:+.1f}" if "cot_change_percent" in r else "-")
+        print("| " + " | ".join(cells) + " |")
+    cold = [r["cold"]["s"] for r in rows if r["cold"]["status"] == "Solve_Succeeded"]
+    warm = [r[k]["s"] for r in rows for k in ("warm2.1", "warm1.9")
+            if k in r and r[k]["status"] == "Solve_Succeeded"]
+    if cold:
+        print(f"\nmedian cold {statistics.median(cold):.0f} s over {len(cold)} converged"
+              + (f"; median warm step {statistics.median(warm):.0f} s over {len(warm)}" if warm else ""))
+
+
+def main():
+    from gallop.config import load_config
+    from gallop.gaits import FR_FIRST_IDS
 
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--config", type=Path)
     p.add_argument("--gaits", nargs="*", default=list(FR_FIRST_IDS))
     p.add_argument("--refine", action="store_true")
+    p.add_argument("--force", action="store_true", help="re-run gaits already measured")
+    p.add_argument("--table", action="store_true", help="only print the table of --out")
     p.add_argument("--out", type=Path, default=Path("results/benchmark"))
     args = p.parse_args()
+    if args.table:
+        print_table(args.out)
+        return
     config = load_config(args.config)
     ours, theirs = jacobian_cost(config)
     print(f"node Jacobian (dynamics, foot kinematics; compiled, Python call included): "
           f"{ours * 1e6:.1f} us; pinocchio computeRNEADerivatives: {theirs * 1e6:.1f} us; "
-          f"ratio {ours / theirs:.2f}")
-    print("gait  vars  cons  cold_s  cold_it  cold_status  warm_s  warm_it  warm_status  CoT2.0"
-          + ("  CoT_fine  change_%" if args.refine else ""))
-    cold_t, warm_t = [], []
+          f"ratio {ours / theirs:.2f}", flush=True)
     for gid in args.gaits:
-        gait = get_gait(gid)
-        _, tr = build_problem(config, gait, 2.0)  # for the NLP size only
-        seed = args.out / gid / "v2.00.h5"
-        cold = solve_to_file(config, gait, 2.0, seed)
-        warm = solve_to_file(config, gait, 2.1, args.out / gid / "v2.10.h5", read_solution(seed), seed) \
-            if cold.success else None
-        row = (f"{gid:5s} {tr.layout.size:5d} {tr.lbg.size:5d} {cold.solve_time_s:7.1f} "
-               f"{cold.iterations:7d}  {cold.status[:18]:18s} ")
-        cold_t.append(cold.solve_time_s)
-        if warm is not None:
-            warm_t.append(warm.solve_time_s)
-            row += f"{warm.solve_time_s:6.1f} {warm.iterations:7d}  {warm.status[:18]:18s}"
-        else:
-            row += f"{'-':>6s} {'-':>7s}  {'-':18s}"
-        row += f" {cold.cot:.4f}"
-        if args.refine and cold.success:
-            fine_cfg = merge(config, {"grid": {k: 2 * v for k, v in config["grid"].items()}})
-            fine = solve_to_file(fine_cfg, gait, 2.0, args.out / gid / "v2.00-fine.h5",
-                                 read_solution(seed), seed)
-            row += f"  {fine.cot:.4f}  {100 * (fine.cot - cold.cot) / cold.cot:+7.2f}"
-        print(row, flush=True)
-    if cold_t:
-        print(f"median cold {statistics.median(cold_t):.1f} s"
-              + (f", median warm step {statistics.median(warm_t):.1f} s" if warm_t else ""))
+        record = args.out / gid / "benchmark.json"
+        if record.exists() and not args.force:
+            continue
+        row = bench_gait(config, gid, args.out, args.refine)
+        record.write_text(json.dumps(row, indent=1))
+        print(json.dumps(row), flush=True)
+    print_table(args.out)
 
 
 if __name__ == "__main__":

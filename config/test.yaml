@@ -4,3 +4,7 @@ gaits: [RG2, TG2]
 speeds: {start: 1.9, stop: 2.1, step: 0.1, seed: 2.0, search_min: 0.1, search_max: 8.0}
 grid: {intervals_single: 3, intervals_other: 2}
 validation: {torso_speed: 2.0, diagram_speed: 2.0}
+verify:
+  # the coarse grid's interpolated CoT is 7% above its quadrature (TG2, RG2 at 2 m/s);
+  # this config exercises the pipeline, the default grid is held to config.yaml's 3%
+  cot_interpolated: 0.10

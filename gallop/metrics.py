@@ -1,4 +1,4 @@
-"""Footfall metrics and gait classification, CoT and torso ranges.
+"""Footfall metrics and gait classification, and torso ranges (CoT: gallop.quadrature).
 
 Footfall: per foot (FR, FL, RR, RL) the touchdown and liftoff times as stride
 fractions, the stride starting at FR touchdown.
@@ -19,7 +19,7 @@ Two independent classifiers: `classify_footfall` (the inequalities) and
 `classify_sequence` (matching the cyclic sequence of stance sets to the gait library).
 
 Public names: footfall_from_contacts, footfall_from_events, lags, classify_footfall,
-classify_sequence, stance_sequence, cost_of_transport, simpson_weights, torso_ranges.
+classify_sequence, stance_sequence, torso_ranges.
 """
 
 import numpy as np
@@ -117,32 +117,8 @@ def classify_sequence(contact):
     return None
 
 
-def simpson_weights(domain):
-    """Per-node quadrature weights (in units of the interval h) of Simpson's rule.
-
-    Nodes of a domain are knot, midpoint, knot, ...: weights 1 4 2 4 ... 4 1, over 6.
-    """
-    w = np.zeros(len(domain))
-    for d in np.unique(domain):
-        idx = np.flatnonzero(domain == d)
-        wd = np.ones(len(idx))
-        wd[1::2], wd[2:-1:2] = 4.0, 2.0
-        w[idx] = wd / 6.0
-    return w
-
-
-def cost_of_transport(t, u, v_joint, domain, mass, gravity, distance):
-    """CoT = integral of sum_j |u_j qdot_j| dt / (m g distance), Simpson over the nodes."""
-    cot = 0.0
-    for d in np.unique(domain):
-        idx = np.flatnonzero(domain == d)
-        h = (t[idx[-1]] - t[idx[0]]) / ((len(idx) - 1) / 2)
-        power = np.abs(u[idx] * v_joint[idx]).sum(axis=1)
-        cot += h * float(simpson_weights(domain[idx]) @ power)
-    return cot / (mass * gravity * distance)
-
-
 def torso_ranges(q):
     """Peak-to-peak yaw, pitch, roll (deg) of the base over the stored nodes."""
     ang = np.degrees(np.asarray(q)[:, 3:6])
     return dict(zip(("yaw", "pitch", "roll"), np.ptp(ang, axis=0)))
+

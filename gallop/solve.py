@@ -52,7 +52,11 @@ def ipopt_options(solver_cfg, warm, max_iter):
         "print_time": False,
     }
     if warm:
+        # Ipopt clips starting multipliers at warm_start_mult_init_max (default 1e6); ours
+        # reach 1.6e4, 1.6e6 after the objective scaling, and the clipped ones made a
+        # converged point look 1e5 dual-infeasible (17 iterations to re-solve it, not 2)
         opts.update({"ipopt.warm_start_init_point": "yes", "ipopt.mu_init": 1e-6,
+                     "ipopt.warm_start_mult_init_max": 1e20,
                      "ipopt.warm_start_bound_push": 1e-8, "ipopt.warm_start_mult_bound_push": 1e-8,
                      "ipopt.warm_start_slack_bound_push": 1e-8})
     return opts

@@ -15,9 +15,10 @@ optimiser accumulate foot velocity between nodes (measured: 0.4 m/s, 2 cm of sli
 a coarse grid, and a CoT half the true one). What remains is the position drift of
 the velocity-level form, which `verify` measures at every stored node.
 
-The CoT objective integrates |u_j qdot_j| by Simpson's rule over the stored nodes, with
-the exact slack form s_j >= +-u_j qdot_j (s_j = |u_j qdot_j| at the optimum), so the
-quadrature of the stored torques and rates reproduces the optimiser's value.
+The CoT objective integrates |u_j qdot_j| with the trapezoidal rule on the nodes and on
+points between them (gallop.quadrature: the transcription's interpolation of rates and
+torques), with the exact slack form s >= +-u_j qdot_j (s = |u_j qdot_j| at the
+optimum), so the stored nodes alone reproduce the optimiser's value.
 
 Public names: Layout, Transcription, build_nlp.
 """
@@ -28,6 +29,7 @@ import casadi as ca
 import numpy as np
 
 from gallop.compiled import NODE_OUT
+from gallop.quadrature import hermite_basis, interval_weights, quadratic_basis, sample_fractions
 from gallop.robot import FEET
 
 A_SCALE = 10.0  # accelerations are decision variables in units of 10 m/s^2
@@ -97,10 +99,13 @@ class Transcription:
         self.intervals = [grid["intervals_single"] if gait.domain_kind(d) == "single"
                           else grid["intervals_other"] for d in range(gait.n_domains)]
         self.weight = robot.mass * robot.gravity  # force scale, N
+        self.power_points = config["objective"]["power_points"]
+        self.fractions = sample_fractions(self.power_points)  # |u qdot| samples between nodes
         self._allocate()
         self._bounds()
         self.x = ca.MX.sym("x", self.layout.size)
         self.con = Constraints()
+        self._slack_power = []  # (slack indices, power expression) pairs
         self.node_out = [self._node_outputs(d) for d in range(gait.n_domains)]
         self._node_constraints()
         self._collocation()
@@ -118,6 +123,7 @@ class Transcription:
             lay.add(f"T{d}", 1)
             for name, rows in (("q", 18), ("v", 18), ("a", 18), ("u", 12), ("f", 12), ("s", 12)):
                 lay.add(f"{name}{d}", rows, n)
+            lay.add(f"w{d}", 12, len(self.fractions) * k)  # power slacks between the nodes
         for e, event in enumerate(self.gait.events):
             if event.kind == "touchdown":  # 4 pyramid-edge weights per foot in stance after
                 lay.add(f"impulse{e}", 4 * (1 + len(self._old_feet(e))))
@@ -134,8 +140,14 @@ class Transcription:
             lbx[idx["v"]], ubx[idx["v"]] = -r.v_limit[:, None], r.v_limit[:, None]
             lbx[idx["a"]], ubx[idx["a"]] = -acc, acc
             lbx[idx["u"]], ubx[idx["u"]] = -r.tau_limit[:, None], r.tau_limit[:, None]
-            lbx[idx["s"]] = 0.0
-            ubx[idx["s"]] = (r.tau_limit * r.v_limit[6:])[:, None] / S_SCALE  # <= peak power
+            # power slacks: no bound s >= 0, which s >= +-u qdot implies and which makes
+            # three constraints active where u qdot = 0, a degenerate vertex (measured: 244
+            # against 188 iterations with no slack bounds, TG2 warm to 2.1 m/s); the peak-power bound
+            # stays: in the torque stage, where no objective holds them, the barrier would
+            # push the slacks up without limit
+            peak = (r.tau_limit * r.v_limit[6:])[:, None] / S_SCALE
+            ubx[idx["s"]] = peak
+            ubx[lay.index(f"w{d}")] = peak
             stance = _foot_rows(self.gait.stances[d])
             swing = [i for i in range(12) if i not in stance]
             lbx[idx["f"][swing]], ubx[idx["f"][swing]] = 0.0, 0.0
@@ -157,7 +169,8 @@ class Transcription:
         lay = self.layout
         return dict(T=lay.view(x, f"T{d}"), q=lay.view(x, f"q{d}"), v=lay.view(x, f"v{d}"),
                     a=A_SCALE * lay.view(x, f"a{d}"), u=lay.view(x, f"u{d}"),
-                    f=self.weight * lay.view(x, f"f{d}"), s=S_SCALE * lay.view(x, f"s{d}"))
+                    f=self.weight * lay.view(x, f"f{d}"), s=S_SCALE * lay.view(x, f"s{d}"),
+                    w=S_SCALE * lay.view(x, f"w{d}"))
 
     def _edges(self):
         """(3, 4) edges of the friction pyramid |f_x|, |f_y| <= mu' f_z (unit f_z)."""
@@ -234,7 +247,41 @@ class Transcription:
                     con.add(f"friction{d}_{foot}", pyramid / self.weight, -np.inf, 0.0)
             power = D["u"] * D["v"][6:, :]
             con.add(f"power_slack{d}", ca.vertcat(D["s"] - power, D["s"] + power), 0.0, np.inf)
+            self._slack_power.append((self.layout.index(f"s{d}"), power))
+            if len(self.fractions):
+                between = self._power_between(d)
+                con.add(f"power_slack_between{d}", ca.vertcat(D["w"] - between, D["w"] + between),
+                        0.0, np.inf)
+                self._slack_power.append((self.layout.index(f"w{d}"), between))
             self._swing_clearance(d, n, self.robot.foot_radius)
+
+    def _power_between(self, d):
+        """u_j qdot_j at the sample fractions of every interval: (12, samples * k).
+
+        Column i * samples + j is sample j of interval i (the layout of w{d}).
+        """
+        D, k = self.domain(d), self.intervals[d]
+        h = D["T"] / k
+        rate, acc, u = D["v"][6:, :], D["a"][6:, :], D["u"]
+        cols = []
+        for i in range(k):
+            r0, r1, a0, a1 = rate[:, 2 * i], rate[:, 2 * i + 2], acc[:, 2 * i], acc[:, 2 * i + 2]
+            for s in self.fractions:
+                h00, h10, h01, h11 = hermite_basis(s)
+                l0, lc, l1 = quadratic_basis(s)
+                torque = l0 * u[:, 2 * i] + lc * u[:, 2 * i + 1] + l1 * u[:, 2 * i + 2]
+                cols.append(torque * (h00 * r0 + h10 * h * a0 + h01 * r1 + h11 * h * a1))
+        return ca.horzcat(*cols)
+
+    def _work(self, d):
+        """Trapezoidal integral (J) of the power slacks over domain d (gallop.quadrature)."""
+        D, k = self.domain(d), self.intervals[d]
+        w = interval_weights(self.power_points)  # on s = 0, 1/m, ..., 1
+        s_total, w_total = ca.sum1(D["s"]), ca.sum1(D["w"])
+        knots, mids = s_total[0::2], s_total[1::2]
+        work = (w[0] * (2 * ca.sum1(ca.vec(knots)) - knots[0] - knots[-1])
+                + w[len(w) // 2] * ca.sum1(ca.vec(mids)) + w[1] * ca.sum1(ca.vec(w_total)))
+        return D["T"] / k * work
 
     def _swing_clearance(self, d, n, radius):
         gait, b = self.gait, self.config["bounds"]
@@ -321,7 +368,7 @@ class Transcription:
     def _objectives(self):
         x_end = self.domain(self.gait.n_domains - 1)["q"][0, -1]
         mg = self.weight
-        work = sum(self._simpson(d, ca.sum1(self.domain(d)["s"])) for d in range(self.gait.n_domains))
+        work = sum(self._work(d) for d in range(self.gait.n_domains))
         torque_sq = sum(self._simpson(d, ca.sum1(self.domain(d)["u"] ** 2))
                         for d in range(self.gait.n_domains))
         tau = ca.DM(self.robot.tau_limit)
@@ -388,19 +435,19 @@ class Transcription:
             x[lay.index(f"a{d}")] = traj["a"][sl].T / A_SCALE
             x[lay.index(f"u{d}")] = traj["u"][sl].T
             x[lay.index(f"f{d}")] = traj["f"][sl].reshape(n, 12).T / self.weight
-            x[lay.index(f"s{d}")] = np.abs(traj["u"][sl] * traj["v"][sl, 6:]).T / S_SCALE
             start += n
         for e, event in enumerate(self.gait.events):
             if event.kind == "touchdown":
                 x[lay.index(f"impulse{e}")[:, 0]] = self.impulse_weights(e, traj["impulse"][e])
-        return x
+        return self.reset_power_slacks(x)
 
     def reset_power_slacks(self, x):
-        """Copy of `x` with every power slack set to |u qdot| of its node."""
+        """Copy of `x` with every power slack set to the |u qdot| it bounds."""
         x = np.array(x, float)
-        for d in range(self.gait.n_domains):
-            D = {k: np.array(v) for k, v in self.domain(d, ca.DM(x)).items() if k in ("u", "v")}
-            x[self.layout.index(f"s{d}")] = np.abs(D["u"] * D["v"][6:]) / S_SCALE
+        if not hasattr(self, "_power_values"):
+            self._power_values = ca.Function("power", [self.x], [p for _, p in self._slack_power])
+        for (index, _), value in zip(self._slack_power, self._power_values(x)):
+            x[index] = np.abs(np.array(value)) / S_SCALE
         return x
 
     def node_counts(self):

@@ -14,8 +14,8 @@ import numpy as np
 import pinocchio as pin
 
 from gallop.gaits import get_gait
-from gallop.metrics import (classify_footfall, classify_sequence, cost_of_transport,
-                            footfall_from_contacts)
+from gallop.metrics import classify_footfall, classify_sequence, footfall_from_contacts
+from gallop.quadrature import cost_of_transport, interpolated_cot
 from gallop.robot import FEET, build_robot
 
 
@@ -179,17 +179,23 @@ def verify_solution(sol, config):
     speed = float(sol["attrs"]["speed"])
     checks.append(_check("average speed (m/s)", abs(distance / period - speed),
                          config["bounds"]["speed_tolerance"] + 1e-6))
-    cot_q = cost_of_transport(t, sol["u"], sol["v"][:, 6:], sol["domain"], robot.mass,
-                              robot.gravity, distance)
+    rates = (t, sol["v"][:, 6:], sol["a"][:, 6:], sol["u"], sol["domain"], robot.mass,
+             robot.gravity, distance)
+    cot_q = cost_of_transport(*rates, config["objective"]["power_points"])
+    cot_i = interpolated_cot(*rates)
     cot = float(sol["attrs"]["cot"])
-    checks.append(_check("CoT quadrature vs stored (relative)", abs(cot_q - cot) / max(abs(cot), 1e-12),
+    scale = max(abs(cot), 1e-12)
+    checks.append(_check("CoT quadrature vs stored (relative)", abs(cot_q - cot) / scale,
                          tols["cot_agreement"], f"quadrature {cot_q:.5f}, stored {cot:.5f}"))
+    # power between the nodes: the interpolated trajectory sampled densely
+    checks.append(_check("CoT between nodes vs stored (relative)", abs(cot_i - cot) / scale,
+                         tols["cot_interpolated"], f"64 samples per interval {cot_i:.5f}"))
     gait = get_gait(sol["attrs"]["gait"]).id
     by_sequence = classify_sequence(sol["contact"])
     by_lags = classify_footfall(footfall_from_contacts(t, sol["contact"]))
     checks.append(Check("gait class", by_sequence == gait and by_lags == gait,
                         0.0, 0.0, f"claimed {gait}, contact sequence {by_sequence}, lags {by_lags}"))
-    return checks, dict(impact_energy_loss_J=lost, cot_quadrature=cot_q)
+    return checks, dict(impact_energy_loss_J=lost, cot_quadrature=cot_q, cot_interpolated=cot_i)
 
 
 def format_checks(checks):

@@ -97,9 +97,11 @@ properties:
   objective:
     type: object
     additionalProperties: false
-    required: [torque_regularisation]
+    required: [torque_regularisation, power_points]
     properties:
       torque_regularisation: {type: number, minimum: 0}
+      power_points: {type: integer, minimum: 2, multipleOf: 2,
+                     description: "trapezoid points per interval for the CoT (even)"}
   guess:
     type: object
     additionalProperties: false
@@ -137,7 +139,7 @@ properties:
     type: object
     additionalProperties: false
     required: [dynamics_residual, foot_height, foot_slip, foot_speed, consistency, impact,
-               force, limits, periodicity, cot_agreement]
+               force, limits, periodicity, cot_agreement, cot_interpolated]
     properties:
       dynamics_residual: {$ref: "#/definitions/pos"}
       foot_height: {$ref: "#/definitions/pos"}
@@ -149,6 +151,7 @@ properties:
       limits: {$ref: "#/definitions/pos"}
       periodicity: {$ref: "#/definitions/pos"}
       cot_agreement: {$ref: "#/definitions/pos"}
+      cot_interpolated: {$ref: "#/definitions/pos"}
   validation:
     type: object
     additionalProperties: false

@@ -1,0 +1,92 @@
+"""The transcription's interpolation between nodes and the CoT's quadrature rule.
+
+One Hermite-Simpson interval of length h has nodes at s = 0 (knot), 1/2 (midpoint) and
+1 (knot). Between them the transcription's own rule gives
+
+    joint rates   cubic Hermite in (qdot_0, h qddot_0, qdot_1, h qddot_1)
+    torques       the quadratic through u_0, u_c, u_1
+
+The CoT integrates |u qdot| with the trapezoidal rule on m + 1 equally spaced points
+per interval (m = `power_points`, even): the knots, the midpoint node and m - 2 points
+in between. Simpson's rule over the nodes alone was exploited: the optimiser put full
+torque exactly where a joint's rate crosses zero at a knot, where Simpson's weight is
+small (1/6), and the power between the nodes went unseen (TG2 at 2 m/s, 10/5 grid: CoT
+0.258 by Simpson, 0.407 along the interpolated trajectory). Equal weights leave no node
+cheaper than another, and the extra points see inside the interval.
+
+`interpolated_cot` is the independent check: the same trajectory sampled densely.
+
+Public names: hermite_basis, quadratic_basis, sample_fractions, interval_weights,
+interpolated_power, cost_of_transport, interpolated_cot.
+"""
+
+import numpy as np
+
+
+def hermite_basis(s):
+    """Cubic Hermite basis (h00, h10, h01, h11) at fractions s of the interval."""
+    s = np.asarray(s, float)
+    return 2 * s**3 - 3 * s**2 + 1, s**3 - 2 * s**2 + s, -2 * s**3 + 3 * s**2, s**3 - s**2
+
+
+def quadratic_basis(s):
+    """Lagrange basis (l0, lc, l1) through s = 0, 1/2, 1."""
+    s = np.asarray(s, float)
+    return 2 * (s - 0.5) * (s - 1), -4 * s * (s - 1), 2 * s * (s - 0.5)
+
+
+def sample_fractions(power_points):
+    """Fractions of the interval, other than the nodes, where the CoT samples |u qdot|."""
+    m = int(power_points)
+    if m < 2 or m % 2:
+        raise ValueError(f"power_points must be an even number >= 2, got {power_points}")
+    return np.array([j / m for j in range(1, m) if 2 * j != m])
+
+
+def interval_weights(power_points):
+    """Trapezoid weights (units of h) on s = 0, 1/m, ..., 1."""
+    m = int(power_points)
+    w = np.full(m + 1, 1.0 / m)
+    w[[0, -1]] = 0.5 / m
+    return w
+
+
+def interpolated_power(s, h, qdot0, qddot0, qdot1, qddot1, u0, uc, u1):
+    """|u qdot| summed over joints at fractions s of one interval: (len(s),)."""
+    h00, h10, h01, h11 = hermite_basis(s)
+    l0, lc, l1 = quadratic_basis(s)
+    rate = (np.outer(h00, qdot0) + np.outer(h10, h * qddot0) + np.outer(h01, qdot1)
+            + np.outer(h11, h * qddot1))
+    torque = np.outer(l0, u0) + np.outer(lc, uc) + np.outer(l1, u1)
+    return np.abs(torque * rate).sum(axis=1)
+
+
+def _integrate(t, qdot, qddot, u, domain, fractions, weights):
+    total = 0.0
+    for d in np.unique(domain):
+        idx = np.flatnonzero(domain == d)
+        for k in range(0, len(idx) - 1, 2):
+            i0, ic, i1 = idx[k], idx[k + 1], idx[k + 2]
+            h = t[i1] - t[i0]
+            p = interpolated_power(fractions, h, qdot[i0], qddot[i0], qdot[i1], qddot[i1],
+                                   u[i0], u[ic], u[i1])
+            total += h * float(weights @ p)
+    return total
+
+
+def cost_of_transport(t, qdot, qddot, u, domain, mass, gravity, distance, power_points):
+    """CoT by the objective's own rule, from stored nodes (joint rates, accelerations)."""
+    m = int(power_points)
+    sample_fractions(m)  # validates m
+    s = np.arange(m + 1) / m
+    return _integrate(t, qdot, qddot, u, domain, s, interval_weights(m)) / (mass * gravity * distance)
+
+
+def interpolated_cot(t, qdot, qddot, u, domain, mass, gravity, distance, samples=64):
+    """CoT of the interpolated trajectory, |u qdot| on `samples` points per interval.
+
+    Midpoint rule on a dense sampling: independent of where the objective samples.
+    """
+    s = (np.arange(samples) + 0.5) / samples
+    return _integrate(t, qdot, qddot, u, domain, s, np.full(samples, 1.0 / samples)) / (
+        mass * gravity * distance)
