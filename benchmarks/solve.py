@@ -16,6 +16,7 @@ import statistics
 import time
 from pathlib import Path
 
+import gallop.cli  # noqa: F401  (pins BLAS to one thread before numpy loads, as for solves)
 import numpy as np
 
 
