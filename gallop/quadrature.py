@@ -61,25 +61,31 @@ def interpolated_power(s, h, qdot0, qddot0, qdot1, qddot1, u0, uc, u1):
     return np.abs(torque * rate).sum(axis=1)
 
 
-def _integrate(t, qdot, qddot, u, domain, fractions, weights):
-    total = 0.0
+def _intervals(t, domain):
+    """(i0, ic, i1, h) of every Hermite-Simpson interval in the stored nodes."""
     for d in np.unique(domain):
         idx = np.flatnonzero(domain == d)
         for k in range(0, len(idx) - 1, 2):
-            i0, ic, i1 = idx[k], idx[k + 1], idx[k + 2]
-            h = t[i1] - t[i0]
-            p = interpolated_power(fractions, h, qdot[i0], qddot[i0], qdot[i1], qddot[i1],
-                                   u[i0], u[ic], u[i1])
-            total += h * float(weights @ p)
-    return total
+            yield idx[k], idx[k + 1], idx[k + 2], t[idx[k + 2]] - t[idx[k]]
 
 
 def cost_of_transport(t, qdot, qddot, u, domain, mass, gravity, distance, power_points):
-    """CoT by the objective's own rule, from stored nodes (joint rates, accelerations)."""
+    """CoT by the objective's own rule, from stored nodes (joint rates, accelerations).
+
+    |u qdot| at the three nodes of an interval is taken from the nodes themselves (as the
+    NLP's slacks do), between them from the interpolants.
+    """
     m = int(power_points)
-    sample_fractions(m)  # validates m
-    s = np.arange(m + 1) / m
-    return _integrate(t, qdot, qddot, u, domain, s, interval_weights(m)) / (mass * gravity * distance)
+    between = sample_fractions(m)
+    w = interval_weights(m)
+    node_w = np.array([w[0], w[m // 2], w[-1]])
+    total = 0.0
+    for i0, ic, i1, h in _intervals(t, domain):
+        at_nodes = np.abs(u[[i0, ic, i1]] * qdot[[i0, ic, i1]]).sum(axis=1)
+        p = interpolated_power(between, h, qdot[i0], qddot[i0], qdot[i1], qddot[i1],
+                               u[i0], u[ic], u[i1])
+        total += h * (float(node_w @ at_nodes) + w[1] * p.sum())
+    return total / (mass * gravity * distance)
 
 
 def interpolated_cot(t, qdot, qddot, u, domain, mass, gravity, distance, samples=64):
@@ -88,5 +94,7 @@ def interpolated_cot(t, qdot, qddot, u, domain, mass, gravity, distance, samples
     Midpoint rule on a dense sampling: independent of where the objective samples.
     """
     s = (np.arange(samples) + 0.5) / samples
-    return _integrate(t, qdot, qddot, u, domain, s, np.full(samples, 1.0 / samples)) / (
-        mass * gravity * distance)
+    total = sum(h * interpolated_power(s, h, qdot[i0], qddot[i0], qdot[i1], qddot[i1], u[i0],
+                                       u[ic], u[i1]).mean()
+                for i0, ic, i1, h in _intervals(t, domain))
+    return total / (mass * gravity * distance)
