@@ -16,35 +16,56 @@ import statistics
 import time
 from pathlib import Path
 
-import gallop.cli  # noqa: F401  (pins BLAS to one thread before numpy loads, as for solves)
+import gallop.cli  # noqa: F401,E402  (pins BLAS to one thread before numpy loads, as for solves)
 import numpy as np
 
 
-def jacobian_cost(config):
+def _per_call(fn, n=2000):
+    start = time.perf_counter()
+    for _ in range(n):
+        fn()
+    return (time.perf_counter() - start) / n
+
+
+def jacobian_cost(config, nodes=1000):
+    """Seconds per node of the node Jacobian and of pinocchio's derivatives, same state.
+
+    Ours: the compiled Jacobian of the node function (dynamics residual, foot
+    acceleration, position, velocity: 54 x 78), once per Python call and mapped over
+    `nodes` nodes in one call (how the NLP evaluates it). Pinocchio's:
+    computeRNEADerivatives alone, and with the foot kinematics derivatives it lacks
+    (computeForwardKinematicsDerivatives, then per foot getFrameAccelerationDerivatives,
+    which gives the velocity derivatives too, and getFrameJacobian).
+    """
     import pinocchio as pin
 
     from gallop.compiled import node_functions
+    from gallop.config import REPO_ROOT
     from gallop.dynamics import build_dynamics
     from gallop.robot import build_robot
-    from gallop.config import REPO_ROOT
 
     robot = build_robot(config)
     funcs = node_functions(robot, build_dynamics(robot), True, REPO_ROOT / config["solver"]["cache_dir"])
     jac = funcs.node.jacobian()
     rng = np.random.default_rng(0)
-    z = rng.uniform(-1, 1, 78)
-    n = 2000
-    start = time.perf_counter()
-    for _ in range(n):
-        jac(z, np.zeros(54))
-    ours = (time.perf_counter() - start) / n
-    data = robot.model.createData()
-    q, v, a = z[:18], z[18:36], z[36:54]
-    start = time.perf_counter()
-    for _ in range(n):
-        pin.computeRNEADerivatives(robot.model, data, q, v, a)
-    theirs = (time.perf_counter() - start) / n
-    return ours, theirs
+    z = rng.uniform(-1, 1, (78, nodes))
+    out = np.zeros(54)
+    single = _per_call(lambda: jac(z[:, 0], out))
+    mapped_fn, outs = jac.map(nodes), np.zeros((54, nodes))
+    mapped = _per_call(lambda: mapped_fn(z, outs), n=5) / nodes
+    model, data = robot.model, robot.model.createData()
+    q, v, a = z[:18, 0], z[18:36, 0], z[36:54, 0]
+    rnea = _per_call(lambda: pin.computeRNEADerivatives(model, data, q, v, a))
+    lwa = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+
+    def with_feet():
+        pin.computeRNEADerivatives(model, data, q, v, a)
+        pin.computeForwardKinematicsDerivatives(model, data, q, v, a)
+        for fid in robot.foot_frame_ids.values():
+            pin.getFrameAccelerationDerivatives(model, data, fid, lwa)
+            pin.getFrameJacobian(model, data, fid, lwa)
+
+    return dict(single=single, mapped=mapped, rnea=rnea, rnea_feet=_per_call(with_feet))
 
 
 def _verified(path, config):
@@ -135,10 +156,11 @@ def main():
         print_table(args.out)
         return
     config = load_config(args.config)
-    ours, theirs = jacobian_cost(config)
-    print(f"node Jacobian (dynamics, foot kinematics; compiled, Python call included): "
-          f"{ours * 1e6:.1f} us; pinocchio computeRNEADerivatives: {theirs * 1e6:.1f} us; "
-          f"ratio {ours / theirs:.2f}", flush=True)
+    c = {k: 1e6 * v for k, v in jacobian_cost(config).items()}
+    print(f"node Jacobian per node: {c['mapped']:.1f} us mapped over 1000 nodes, {c['single']:.1f} us "
+          f"per Python call; pinocchio computeRNEADerivatives {c['rnea']:.1f} us, with the feet's "
+          f"kinematics derivatives {c['rnea_feet']:.1f} us; ratio (mapped) {c['mapped'] / c['rnea']:.2f} "
+          f"and {c['mapped'] / c['rnea_feet']:.2f}", flush=True)
     for gid in args.gaits:
         record = args.out / gid / "benchmark.json"
         if record.exists() and not args.force:
