@@ -90,3 +90,17 @@ verify:
 validation:
   torso_speed: 5.0           # m/s, speed of the torso-motion figure
   diagram_speed: 2.0         # m/s, speed of the gait diagrams
+
+simulation:                  # MuJoCo validation (gallop/simulate.py)
+  speeds: [2.0]              # m/s, the optimised gaits simulated (each gait of `gaits`)
+  strides: 10
+  timestep: 5.0e-4           # s, MuJoCo step
+  control_period: 1.0e-3     # s, one QP per period
+  contact_solref: [0.02, 1.0]  # MuJoCo contact time constant (s) and damping ratio
+  kp: 400.0                  # 1/s^2, PD feedback on the reference accelerations
+  kd: 40.0                   # 1/s
+  w_contact: 100.0           # weight of the stance feet's acceleration
+  w_force: 10.0              # weight of the force tracking, forces in m g units
+  w_torque: 1.0              # weight of the torque tracking, torques in torque-limit units
+  fall_height: 0.15          # m, base height below which the robot has fallen
+  fall_angle_deg: 60.0       # |roll| or |pitch| above which it has fallen

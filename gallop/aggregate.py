@@ -3,6 +3,7 @@
 Public names: COT_COLUMNS, solution_row, cot_table, write_tables.
 """
 
+import json
 import logging
 from pathlib import Path
 
@@ -79,8 +80,32 @@ def verify_table(paths):
     return pd.DataFrame(rows, columns=["gait", "speed", "passed", "failed_checks"])
 
 
-def write_tables(solutions, outdir, benchmarks=(), verify=()):
-    """cot.csv, cot_wide.csv (speed x gait), feasible_range.csv, benchmarks.csv, verify.csv."""
+VALIDATION_COLUMNS = ["gait", "speed", "strides_survived", "strides_run", "fell", "speed_m_s",
+                      "cot_optimised", "cot_simulated_mean", "roll_range_deg", "roll_range_optimised_deg",
+                      "pitch_range_deg", "pitch_range_optimised_deg", "yaw_range_deg",
+                      "yaw_range_optimised_deg", "joint_tracking_rms_rad", "skipped"]
+
+
+def validation_table(paths):
+    """One row per `gallop simulate` report (JSON)."""
+    rows = []
+    for p in paths:
+        r = json.loads(Path(p).read_text())
+        row = dict(gait=r["gait"], speed=r["target_speed_m_s"], skipped=r.get("skipped", ""))
+        if not row["skipped"]:
+            row.update({k: r[k] for k in ("strides_survived", "strides_run", "fell", "speed_m_s",
+                                          "cot_optimised", "joint_tracking_rms_rad")})
+            row["cot_simulated_mean"] = float(np.mean(r["cot_per_stride"])) if r["cot_per_stride"] else np.nan
+            for axis in ("roll", "pitch", "yaw"):
+                row[f"{axis}_range_deg"] = r["torso_range_deg"][axis]
+                row[f"{axis}_range_optimised_deg"] = r["torso_range_optimised_deg"][axis]
+        rows.append(row)
+    return pd.DataFrame(rows, columns=VALIDATION_COLUMNS)
+
+
+def write_tables(solutions, outdir, benchmarks=(), verify=(), validation=()):
+    """cot.csv, cot_wide.csv (speed x gait), feasible_range.csv, benchmarks.csv, verify.csv,
+    validation.csv (MuJoCo runs)."""
     outdir = Path(outdir)
     table = cot_table(solutions)
     _write_csv(table, outdir / "cot.csv")
@@ -90,5 +115,6 @@ def write_tables(solutions, outdir, benchmarks=(), verify=()):
     _write_csv(feasible_ranges(table), outdir / "feasible_range.csv")
     _write_csv(benchmark_table(benchmarks), outdir / "benchmarks.csv")
     _write_csv(verify_table(verify), outdir / "verify.csv")
+    _write_csv(validation_table(validation), outdir / "validation.csv")
     log.info("wrote tables of %d solutions to %s", len(table), outdir)
     return table

@@ -1,4 +1,4 @@
-"""The `gallop` command line: solve, verify, mirror, aggregate, figures.
+"""The `gallop` command line: solve, verify, mirror, simulate, aggregate, figures.
 
 Exit codes: 0 success; 1 verify found a failing check; 2 bad input (nothing written);
 3 the solver did not converge (the file is written with success=false).
@@ -136,10 +136,40 @@ def cmd_mirror(args):
     return 0
 
 
+def cmd_simulate(args):
+    import json
+
+    from gallop.robot import build_robot
+    from gallop.simulate import simulate
+    from gallop.storage import atomic_path, read_solution
+
+    config = _load_config(args.config)
+    sol = read_solution(args.file)
+    base = dict(gait=sol["attrs"]["gait"], target_speed_m_s=float(sol["attrs"]["speed"]),
+                solution=str(args.file))
+    if not sol["attrs"]["success"]:
+        if not args.record_failed:
+            raise InputError(f"{args.file} is a failed solve ({sol['attrs']['solver_status']}): "
+                             "nothing to simulate")
+        with atomic_path(args.out) as tmp:  # the pipeline records it and goes on
+            tmp.write_text(json.dumps(dict(base, skipped="failed solve")))
+        print(f"{base['gait']} v={base['target_speed_m_s']:.2f} m/s: failed solve, not simulated")
+        return 0
+    report = dict(simulate(build_robot(config), sol, config), **base)
+    with atomic_path(args.out) as tmp:
+        tmp.write_text(json.dumps(report, indent=1))
+    print(f"{report['gait']} v={report['target_speed_m_s']:.2f} m/s: {report['strides_survived']}"
+          f"/{report['strides_run']} strides, speed {report['speed_m_s']:.2f} m/s, CoT per stride "
+          f"{', '.join(f'{c:.3f}' for c in report['cot_per_stride'])} (optimised "
+          f"{report['cot_optimised']:.3f}) -> {args.out}")
+    return 0
+
+
 def cmd_aggregate(args):
     from gallop.aggregate import write_tables
 
-    write_tables(args.solutions, args.outdir, benchmarks=args.benchmarks, verify=args.verify)
+    write_tables(args.solutions, args.outdir, benchmarks=args.benchmarks, verify=args.verify,
+                 validation=args.validation)
     return 0
 
 
@@ -177,10 +207,18 @@ def _parser():
     m.add_argument("file", type=Path)
     m.add_argument("--out", required=True, type=Path)
     m.set_defaults(func=cmd_mirror)
+    r = sub.add_parser("simulate", help="run a solution in MuJoCo under the QP tracking controller")
+    r.add_argument("file", type=Path)
+    r.add_argument("--out", required=True, type=Path, help="JSON report")
+    r.add_argument("--config", type=Path)
+    r.add_argument("--record-failed", action="store_true",
+                   help="for a failed solve, write a 'skipped' report instead of an error")
+    r.set_defaults(func=cmd_simulate)
     a = sub.add_parser("aggregate", help="tables from solution files")
     a.add_argument("solutions", nargs="*", type=Path)
     a.add_argument("--benchmarks", nargs="*", type=Path, default=[])
     a.add_argument("--verify", nargs="*", type=Path, default=[], help="gallop verify reports")
+    a.add_argument("--validation", nargs="*", type=Path, default=[], help="gallop simulate reports")
     a.add_argument("--outdir", required=True, type=Path)
     a.set_defaults(func=cmd_aggregate)
     f = sub.add_parser("figures", help="figures from the CoT table and solution files")

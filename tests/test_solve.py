@@ -114,3 +114,41 @@ def test_mirror_is_marked_and_classified(solved, tmp_path):
     assert "PASS gait class (claimed RG2-FL, contact sequence RG2-FL, lags RG2-FL)" in proc.stdout
     # the asymmetric trunk COM (y = 2.2 mm) leaves a residual that verify reports as it is
     assert "inverse dynamics residual" in proc.stdout
+
+
+def test_qp_controller_reproduces_reference_on_the_orbit(solved):
+    """On the stored nodes the tracking QP returns the optimised torques."""
+    from gallop.config import load_config
+    from gallop.robot import build_robot
+    from gallop.simulate import Reference, TrackingQP
+    from gallop.storage import read_solution
+
+    config = load_config(TEST_CONFIG)
+    sol = read_solution(solved)
+    controller = TrackingQP(build_robot(config), config["simulation"], config["bounds"]["friction"])
+    ref = Reference(sol)
+    # flight nodes, and the first node of single-stance domains (where the stance foot's
+    # acceleration is pinned to zero, as the QP asks): the torques are unique there
+    first = np.r_[True, np.diff(sol["domain"]) != 0]
+    nodes = [i for i in range(len(sol["t"]))
+             if sol["contact"][i].sum() == 0 or (first[i] and sol["contact"][i].sum() == 1)]
+    assert len(nodes) >= 4
+    for i in nodes:
+        r = ref.at(float(sol["t"][i]))
+        u, ok = controller(r["q"], r["v"], r)
+        assert ok and np.allclose(u, r["u"], atol=1e-3), (i, u - r["u"])
+
+
+def test_simulate_writes_report(solved, tmp_path):
+    cfg = tmp_path / "sim.yaml"
+    cfg.write_text(f"# test\n{(REPO_ROOT / 'config' / 'test.yaml').read_text()}\n"
+                   "simulation: {strides: 2}\n")
+    out = tmp_path / "sim.json"
+    proc = gallop("simulate", str(solved), "--config", str(cfg), "--out", str(out))
+    assert proc.returncode == 0, proc.stderr
+    import json
+
+    report = json.loads(out.read_text())
+    assert report["gait"] == "RG2" and report["strides_run"] == 2
+    assert 0 <= report["strides_survived"] <= 2 and len(report["cot_per_stride"]) == report["strides_survived"]
+    assert report["cot_optimised"] == pytest.approx(float(h5py.File(solved).attrs["cot"]))

@@ -13,7 +13,7 @@ definitions:
       hip: {$ref: "#/definitions/pos"}
       thigh: {$ref: "#/definitions/pos"}
       calf: {$ref: "#/definitions/pos"}
-required: [gaits, speeds, model, bounds, grid, objective, guess, solver, verify]
+required: [gaits, speeds, model, bounds, grid, objective, guess, solver, verify, simulation]
 properties:
   gaits:
     description: gait ids to sweep (TG0 RG0 TGG RGG TGE RGE TG2 RG2, optionally with -FL)
@@ -158,3 +158,23 @@ properties:
     properties:
       torso_speed: {$ref: "#/definitions/pos"}
       diagram_speed: {$ref: "#/definitions/pos"}
+  simulation:
+    description: MuJoCo validation under the QP tracking controller
+    type: object
+    additionalProperties: false
+    required: [speeds, strides, timestep, control_period, contact_solref, kp, kd, w_contact, w_force, w_torque,
+               fall_height, fall_angle_deg]
+    properties:
+      speeds: {type: array, items: {$ref: "#/definitions/pos"}, description: "m/s"}
+      strides: {type: integer, minimum: 1}
+      timestep: {$ref: "#/definitions/pos", description: "s"}
+      control_period: {$ref: "#/definitions/pos", description: "s"}
+      contact_solref: {type: array, minItems: 2, maxItems: 2, items: {$ref: "#/definitions/pos"},
+                       description: "MuJoCo solref: time constant (s), damping ratio"}
+      kp: {type: number, minimum: 0, description: "1/s^2"}
+      kd: {type: number, minimum: 0, description: "1/s"}
+      w_contact: {type: number, minimum: 0}
+      w_force: {type: number, minimum: 0}
+      w_torque: {type: number, minimum: 0}
+      fall_height: {$ref: "#/definitions/pos", description: "m"}
+      fall_angle_deg: {$ref: "#/definitions/pos"}

@@ -1,0 +1,47 @@
+"""The MuJoCo model and the coordinate maps against pinocchio."""
+
+import mujoco
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from gallop.config import load_config
+from gallop.robot import build_robot
+from gallop.simulate import mjcf, to_euler_state, to_mujoco_state
+
+
+@pytest.fixture(scope="module")
+def robot():
+    return build_robot(load_config(None))
+
+
+def _state(seed):
+    rng = np.random.default_rng(seed)
+    q = np.concatenate([[0.1, 0.02, 0.3], rng.uniform(-0.8, 0.8, 3), rng.uniform(-0.5, 0.5, 12)])
+    return q, rng.uniform(-1, 1, 18)
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_coordinate_round_trip(seed):
+    q, v = _state(seed)
+    q2, v2 = to_euler_state(*to_mujoco_state(q, v))
+    assert np.allclose(q2, q, atol=1e-12) and np.allclose(v2, v, atol=1e-12)
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_mujoco_model_equals_pinocchio(robot, seed):
+    m = mujoco.MjModel.from_xml_string(mjcf(robot, 0.6))
+    d = mujoco.MjData(m)
+    q, v = _state(seed)
+    d.qpos[:], d.qvel[:] = to_mujoco_state(q, v)
+    mujoco.mj_forward(m, d)
+    assert m.body_mass.sum() == pytest.approx(robot.mass, rel=1e-12)
+    M = np.zeros((m.nv, m.nv))
+    mujoco.mj_fullM(m, d, M)
+    kinetic = 0.5 * d.qvel @ M @ d.qvel
+    assert kinetic == pytest.approx(pin.computeKineticEnergy(robot.model, robot.data(), q, v), rel=1e-9)
+    data = robot.data()
+    pin.framesForwardKinematics(robot.model, data, q)
+    for foot, fid in robot.foot_frame_ids.items():
+        assert np.allclose(d.geom(f"{foot}_foot").xpos, data.oMf[fid].translation, atol=1e-12)
+    assert np.allclose(m.actuator_ctrlrange[:, 1], robot.tau_limit)
