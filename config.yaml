@@ -97,8 +97,8 @@ simulation:                  # MuJoCo validation (gallop/simulate.py)
   timestep: 5.0e-4           # s, MuJoCo step
   control_period: 1.0e-3     # s, one QP per period
   contact_solref: [0.02, 1.0]  # MuJoCo contact time constant (s) and damping ratio
-  kp: 400.0                  # 1/s^2, PD feedback on the reference accelerations
-  kd: 40.0                   # 1/s
+  kp: 1600.0                 # 1/s^2, PD feedback on the reference accelerations (of 200, 400, 1600: most strides survived)
+  kd: 80.0                   # 1/s
   w_contact: 100.0           # weight of the stance feet's acceleration
   w_force: 10.0              # weight of the force tracking, forces in m g units
   w_torque: 1.0              # weight of the torque tracking, torques in torque-limit units
