@@ -54,6 +54,7 @@ grid:
 objective:
   torque_regularisation: 1.0e-3   # weight of the normalised squared-torque integral added to the CoT
   power_points: 4                 # |u qdot| on 4 + 1 equally spaced points per interval (even; gallop/quadrature.py)
+  power_rates: hermite            # rates between the nodes: hermite (the transcription's cubic) or quadratic
 
 guess:
   stride_periods: [0.36]     # s, cold solves try each and keep the best verified solution

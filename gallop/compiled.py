@@ -56,7 +56,7 @@ def _symbolic(dyn):
 
 def _model_key(robot):
     m = robot.model
-    parts = [ca.__version__, str(robot.foot_frame_ids)]
+    parts = [ca.__version__, CODEGEN_REVISION, str(robot.foot_frame_ids)]
     for i in range(1, m.njoints):
         parts += [m.joints[i].shortname(), np.round(m.jointPlacements[i].homogeneous, 12).tobytes().hex(),
                   np.round(m.inertias[i].toDynamicParameters(), 12).tobytes().hex()]
@@ -64,6 +64,21 @@ def _model_key(robot):
         parts.append(np.round(m.frames[fid].placement.homogeneous, 12).tobytes().hex())
     parts.append(str(m.gravity.linear))
     return hashlib.sha256("|".join(parts).encode()).hexdigest()[:16]
+
+
+CODEGEN_REVISION = "cse-1"  # part of the cache key: bump when the generated code changes
+
+
+def _with_cse(fun):
+    """The same SX function with common subexpressions merged (28% fewer instructions
+    for the node Jacobian: 53.6k -> 38.4k; 35 against 50 us per node, mapped).
+
+    -O2 was measured too: 27 us per node, but 12 min of gcc instead of 1 on a loaded
+    machine, for every new model.
+    """
+    args = [ca.SX.sym(fun.name_in(i), fun.sparsity_in(i)) for i in range(fun.n_in())]
+    outs = ca.cse(fun.call(args))
+    return ca.Function(fun.name(), args, outs, fun.name_in(), fun.name_out())
 
 
 def _compile(functions, library):
@@ -79,7 +94,7 @@ def _compile(functions, library):
                 # the exact Hessian of the Lagrangian (much smaller than jac of jac)
                 adjoint = fun.reverse(1)
                 for f in (fun, fun.jacobian(), adjoint, adjoint.jacobian()):
-                    cg.add(f)
+                    cg.add(_with_cse(f))
             cg.generate()
         finally:
             os.chdir(cwd)

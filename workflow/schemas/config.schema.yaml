@@ -97,11 +97,12 @@ properties:
   objective:
     type: object
     additionalProperties: false
-    required: [torque_regularisation, power_points]
+    required: [torque_regularisation, power_points, power_rates]
     properties:
       torque_regularisation: {type: number, minimum: 0}
       power_points: {type: integer, minimum: 2, multipleOf: 2,
                      description: "trapezoid points per interval for the CoT (even)"}
+      power_rates: {enum: [hermite, quadratic], description: "joint rates between the nodes in the CoT"}
   guess:
     type: object
     additionalProperties: false
