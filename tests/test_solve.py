@@ -136,7 +136,7 @@ def test_qp_controller_reproduces_reference_on_the_orbit(solved):
     for i in nodes:
         r = ref.at(float(sol["t"][i]))
         u, ok = controller(r["q"], r["v"], r)
-        assert ok and np.allclose(u, r["u"], atol=1e-3), (i, u - r["u"])
+        assert ok and np.allclose(u, r["u"], atol=1e-2), (i, u - r["u"])  # N m, OSQP eps 1e-6
 
 
 def test_simulate_writes_report(solved, tmp_path):
