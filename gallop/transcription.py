@@ -141,10 +141,10 @@ class Transcription:
             lbx[idx["a"]], ubx[idx["a"]] = -acc, acc
             lbx[idx["u"]], ubx[idx["u"]] = -r.tau_limit[:, None], r.tau_limit[:, None]
             # power slacks: no bound s >= 0, which s >= +-u qdot implies and which makes
-            # three constraints active where u qdot = 0, a degenerate vertex (measured: 244
-            # against 188 iterations with no slack bounds, TG2 warm to 2.1 m/s); the peak-power bound
-            # stays: in the torque stage, where no objective holds them, the barrier would
-            # push the slacks up without limit
+            # three constraints active where u qdot = 0, a degenerate vertex (measured with
+            # no slack bounds: 188 against 244 iterations, TG2 warm to 2.1 m/s); the
+            # peak-power bound stays: in the torque stage, where no objective holds them,
+            # the barrier would push the slacks up without limit
             peak = (r.tau_limit * r.v_limit[6:])[:, None] / S_SCALE
             ubx[idx["s"]] = peak
             ubx[lay.index(f"w{d}")] = peak
