@@ -103,5 +103,7 @@ simulation:                  # MuJoCo validation (gallop/simulate.py)
   w_contact: 100.0           # weight of the stance feet's acceleration
   w_force: 10.0              # weight of the force tracking, forces in m g units
   w_torque: 1.0              # weight of the torque tracking, torques in torque-limit units
+  resync_window: 0.0         # s, > 0: the reference jumps to an early touchdown or waits for a late one
+                             # (0.03 to 0.1 measured on the test grid: fewer strides survived, 1-2 against 6)
   fall_height: 0.15          # m, base height below which the robot has fallen
   fall_angle_deg: 60.0       # |roll| or |pitch| above which it has fallen

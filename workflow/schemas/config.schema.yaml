@@ -164,7 +164,7 @@ properties:
     type: object
     additionalProperties: false
     required: [speeds, strides, timestep, control_period, contact_solref, kp, kd, w_contact, w_force, w_torque,
-               fall_height, fall_angle_deg]
+               resync_window, fall_height, fall_angle_deg]
     properties:
       speeds: {type: array, items: {$ref: "#/definitions/pos"}, description: "m/s"}
       strides: {type: integer, minimum: 1}
@@ -177,5 +177,6 @@ properties:
       w_contact: {type: number, minimum: 0}
       w_force: {type: number, minimum: 0}
       w_torque: {type: number, minimum: 0}
+      resync_window: {type: number, minimum: 0, description: "s, 0: time-indexed reference only"}
       fall_height: {$ref: "#/definitions/pos", description: "m"}
       fall_angle_deg: {$ref: "#/definitions/pos"}
