@@ -23,7 +23,7 @@ form also multiplies the domain duration into them (h qddot).
 densely, whatever rule the objective used.
 
 Public names: hermite_basis, quadratic_basis, sample_fractions, interval_weights,
-interpolated_power, cost_of_transport, interpolated_cot.
+interpolated_power, cost_of_transport, interpolated_cot, resample_domain.
 """
 
 import numpy as np
@@ -72,6 +72,35 @@ def interpolated_power(s, h, qdot0, qddot0, qdot1, qddot1, u0, uc, u1, qdotc=Non
         rate = np.outer(l0, qdot0) + np.outer(lc, qdotc) + np.outer(l1, qdot1)
     torque = np.outer(l0, u0) + np.outer(lc, uc) + np.outer(l1, u1)
     return np.abs(torque * rate).sum(axis=1)
+
+
+def resample_domain(t_new, t, q, v, a, others=()):
+    """One domain's trajectory at times t_new, by the transcription's interpolants.
+
+    q: cubic Hermite in (q, v) at the knots; v: cubic Hermite in (v, a); a and the
+    arrays of `others` (e.g. u, f): the quadratic through knot, midpoint, knot. Node
+    arrays are those of one domain (knot, midpoint, knot, ...). Returns (q, v, a,
+    [others]) at t_new, which stays consistent with Hermite-Simpson collocation to the
+    interpolation error, unlike linear interpolation of the node values.
+    """
+    n_int = (len(t) - 1) // 2
+    t0, T = t[0], t[-1] - t[0]
+    h = T / n_int
+    pos = np.clip((np.asarray(t_new) - t0) / h, 0.0, n_int)
+    i = np.minimum(pos.astype(int), n_int - 1)
+    s = (pos - i)[:, None]
+    k0, kc, k1 = 2 * i, 2 * i + 1, 2 * i + 2
+    h00, h10, h01, h11 = hermite_basis(s)
+    l0, lc, l1 = quadratic_basis(s)
+
+    def herm(x, dx):
+        return h00 * x[k0] + h10 * h * dx[k0] + h01 * x[k1] + h11 * h * dx[k1]
+
+    def quad(x):
+        x = x.reshape(len(x), -1)
+        return l0 * x[k0] + lc * x[kc] + l1 * x[k1]
+
+    return herm(q, v), herm(v, a), quad(a), [quad(o) for o in others]
 
 
 def _intervals(t, domain):

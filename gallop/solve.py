@@ -17,6 +17,7 @@ import casadi as ca
 import numpy as np
 
 from gallop.guess import guess_trajectory
+from gallop.quadrature import resample_domain
 
 log = logging.getLogger(__name__)
 
@@ -145,16 +146,17 @@ def warm_start_vector(tr, seed):
     if solver is not None and solver["x"].shape[0] == tr.layout.size and \
             solver["lam_g"].shape[0] == tr.lbg.shape[0]:
         return solver["x"], (solver["lam_x"], solver["lam_g"])
-    counts = tr.node_counts()
-    traj = {k: [] for k in ("q", "v", "a", "u", "f")}
-    for d, n in enumerate(counts):
+    # another grid: each domain resampled by the transcription's own interpolants at
+    # the new nodes (the durations stay), so the collocation holds to interpolation error
+    parts = {k: [] for k in ("q", "v", "a", "u", "f")}
+    for d, n in enumerate(tr.node_counts()):
         idx = np.flatnonzero(seed["domain"] == d)
-        s_old = np.linspace(0.0, 1.0, len(idx))
-        s_new = np.linspace(0.0, 1.0, n)
-        for k in traj:
-            arr = seed[k][idx].reshape(len(idx), -1)
-            traj[k].append(np.stack([np.interp(s_new, s_old, col) for col in arr.T], axis=1))
-    traj = {k: np.concatenate(v) for k, v in traj.items()}
+        t = seed["t"][idx]
+        q, v, a, (u, f) = resample_domain(np.linspace(t[0], t[-1], n), t, seed["q"][idx],
+                                          seed["v"][idx], seed["a"][idx], (seed["u"][idx], seed["f"][idx]))
+        for k, arr in zip(parts, (q, v, a, u, f)):
+            parts[k].append(arr)
+    traj = {k: np.concatenate(v) for k, v in parts.items()}
     traj["f"] = traj["f"].reshape(-1, 4, 3)
     traj["durations"], traj["impulse"] = seed["durations"], seed["impulse"]
     return tr.pack(traj), None
