@@ -267,7 +267,7 @@ def simulate(robot, sol, config):
     contact_mismatch = np.zeros(2)  # control steps with a swing foot touching, a stance foot not
     fell, qp_failures, time, phase = False, 0, 0.0, 0.0  # phase: the reference's time
     dt = steps_per_control * m.opt.timestep
-    while phase < t_end - 1e-12:
+    while phase < t_end - 1e-12 and time < 2 * t_end:  # a held reference cannot stall it
         q, v = to_euler_state(d.qpos.copy(), d.qvel.copy())
         k = min(int(phase // ref.period), n_strides - 1)
         if q[2] < sim_cfg["fall_height"] or max(abs(q[4]), abs(q[5])) > sim_cfg["fall_angle_deg"] * deg:
@@ -285,6 +285,8 @@ def simulate(robot, sol, config):
         for i in range(4):
             ahead = (touchdowns[i] - in_stride) % ref.period
             behind = (in_stride - touchdowns[i]) % ref.period
+            if window <= 0:
+                break
             if touching[i] and not r["contact"][i] and 0 < ahead <= window:
                 phase += ahead
                 r = ref.at(phase)
