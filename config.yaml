@@ -54,7 +54,6 @@ grid:
 objective:
   torque_regularisation: 1.0e-3   # weight of the normalised squared-torque integral added to the CoT
   power_points: 4                 # |u qdot| on 4 + 1 equally spaced points per interval (even; gallop/quadrature.py)
-  power_rates: hermite            # rates between the nodes: hermite (the transcription's cubic) or quadratic
 
 guess:
   stride_periods: [0.36]     # s, cold solves try each and keep the best verified solution
@@ -103,7 +102,5 @@ simulation:                  # MuJoCo validation (gallop/simulate.py)
   w_contact: 100.0           # weight of the stance feet's acceleration
   w_force: 10.0              # weight of the force tracking, forces in m g units
   w_torque: 1.0              # weight of the torque tracking, torques in torque-limit units
-  resync_window: 0.0         # s, > 0: the reference jumps to an early touchdown or waits for a late one
-                             # (0.03 to 0.1 measured on the test grid: fewer strides survived, 1-2 against 6)
   fall_height: 0.15          # m, base height below which the robot has fallen
   fall_angle_deg: 60.0       # |roll| or |pitch| above which it has fallen

@@ -112,11 +112,15 @@ def cmd_verify(args):
     from gallop.storage import read_solution
     from gallop.verify import format_checks, verify_solution
 
+    from gallop.config import merge
+
     sol = read_solution(args.file)
     prov = sol["attrs"].get("provenance") or {}
-    config = prov.get("config") if isinstance(prov, dict) and not args.config else None
-    if config is None:
-        config = _load_config(args.config)
+    config = _load_config(args.config)
+    if isinstance(prov, dict) and prov.get("config") and not args.config:
+        # the file's own study, with today's defaults for keys added since (a file made
+        # before a new check is judged by it, not rejected)
+        config = merge(config, prov["config"])
     checks, derived = verify_solution(sol, config)
     print(format_checks(checks))
     failed = [c for c in checks if not c.ok]

@@ -121,4 +121,3 @@ def torso_ranges(q):
     """Peak-to-peak yaw, pitch, roll (deg) of the base over the stored nodes."""
     ang = np.degrees(np.asarray(q)[:, 3:6])
     return dict(zip(("yaw", "pitch", "roll"), np.ptp(ang, axis=0)))
-

@@ -14,13 +14,11 @@ small (1/6), and the power between the nodes went unseen (TG2 at 2 m/s, 10/5 gri
 0.258 by Simpson, 0.407 along the interpolated trajectory). Equal weights leave no node
 cheaper than another, and the extra points see inside the interval.
 
-For the objective's samples between the nodes the rates can also be taken from the
-quadratic through qdot_0, qdot_c, qdot_1 (`objective.power_rates: quadratic`): the
-slack constraints then stay bilinear in (u, qdot) as at the nodes, where the Hermite
-form also multiplies the domain duration into them (h qddot).
+Rates from the quadratic through qdot_0, qdot_c, qdot_1 instead, which keeps the slack
+constraints bilinear, were exploited more (TG2, 3/2 grid: 21% below the dense CoT,
+against 7% with the Hermite rates) and are not offered.
 
-`interpolated_cot` is the independent check: the cubic Hermite trajectory sampled
-densely, whatever rule the objective used.
+`interpolated_cot` is the independent check: the same trajectory sampled densely.
 
 Public names: hermite_basis, quadratic_basis, sample_fractions, interval_weights,
 interpolated_power, cost_of_transport, interpolated_cot, resample_domain.
@@ -57,19 +55,12 @@ def interval_weights(power_points):
     return w
 
 
-def interpolated_power(s, h, qdot0, qddot0, qdot1, qddot1, u0, uc, u1, qdotc=None):
-    """|u qdot| summed over joints at fractions s of one interval: (len(s),).
-
-    Rates from the cubic Hermite interpolant, or from the quadratic through
-    (qdot0, qdotc, qdot1) when `qdotc` is given.
-    """
+def interpolated_power(s, h, qdot0, qddot0, qdot1, qddot1, u0, uc, u1):
+    """|u qdot| summed over joints at fractions s of one interval: (len(s),)."""
+    h00, h10, h01, h11 = hermite_basis(s)
     l0, lc, l1 = quadratic_basis(s)
-    if qdotc is None:
-        h00, h10, h01, h11 = hermite_basis(s)
-        rate = (np.outer(h00, qdot0) + np.outer(h10, h * qddot0) + np.outer(h01, qdot1)
-                + np.outer(h11, h * qddot1))
-    else:
-        rate = np.outer(l0, qdot0) + np.outer(lc, qdotc) + np.outer(l1, qdot1)
+    rate = (np.outer(h00, qdot0) + np.outer(h10, h * qddot0) + np.outer(h01, qdot1)
+            + np.outer(h11, h * qddot1))
     torque = np.outer(l0, u0) + np.outer(lc, uc) + np.outer(l1, u1)
     return np.abs(torque * rate).sum(axis=1)
 
@@ -111,8 +102,7 @@ def _intervals(t, domain):
             yield idx[k], idx[k + 1], idx[k + 2], t[idx[k + 2]] - t[idx[k]]
 
 
-def cost_of_transport(t, qdot, qddot, u, domain, mass, gravity, distance, power_points,
-                      power_rates="hermite"):
+def cost_of_transport(t, qdot, qddot, u, domain, mass, gravity, distance, power_points):
     """CoT by the objective's own rule, from stored nodes (joint rates, accelerations).
 
     |u qdot| at the three nodes of an interval is taken from the nodes themselves (as the
@@ -126,7 +116,7 @@ def cost_of_transport(t, qdot, qddot, u, domain, mass, gravity, distance, power_
     for i0, ic, i1, h in _intervals(t, domain):
         at_nodes = np.abs(u[[i0, ic, i1]] * qdot[[i0, ic, i1]]).sum(axis=1)
         p = interpolated_power(between, h, qdot[i0], qddot[i0], qdot[i1], qddot[i1],
-                               u[i0], u[ic], u[i1], qdot[ic] if power_rates == "quadratic" else None)
+                               u[i0], u[ic], u[i1])
         total += h * (float(node_w @ at_nodes) + w[1] * p.sum())
     return total / (mass * gravity * distance)
 

@@ -260,64 +260,45 @@ def simulate(robot, sol, config):
     n_strides = sim_cfg["strides"]
     t_end = n_strides * ref.period
     deg = np.pi / 180
-    per_stride = [dict(work=0.0, x0=float(d.qpos[0]), t0=0.0, q=[], err=[]) for _ in range(n_strides)]
+    per_stride = [dict(work=0.0, x0=float(d.qpos[0]), q=[], err=[]) for _ in range(n_strides)]
     foot_geoms = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, f"{f}_foot") for f in FEET]
-    touchdowns = np.asarray(sol["footfall"])[:, 0] * ref.period  # s into the stride, per foot
-    window = sim_cfg["resync_window"]
     contact_mismatch = np.zeros(2)  # control steps with a swing foot touching, a stance foot not
-    fell, qp_failures, time, phase = False, 0, 0.0, 0.0  # phase: the reference's time
-    dt = steps_per_control * m.opt.timestep
-    while phase < t_end - 1e-12 and time < 2 * t_end:  # a held reference cannot stall it
+    fell, qp_failures, time = False, 0, 0.0
+    while time < t_end - 1e-12:
         q, v = to_euler_state(d.qpos.copy(), d.qvel.copy())
-        k = min(int(phase // ref.period), n_strides - 1)
+        k = min(int(time // ref.period), n_strides - 1)
         if q[2] < sim_cfg["fall_height"] or max(abs(q[4]), abs(q[5])) > sim_cfg["fall_angle_deg"] * deg:
             fell = True
             break
+        r = ref.at(time)
         touching = np.zeros(4, bool)
         for c in d.contact[:d.ncon]:
             for g in (c.geom1, c.geom2):
                 if g in foot_geoms:
                     touching[foot_geoms.index(g)] = True
-        # re-synchronise the reference with the feet: an early touchdown jumps it to the
-        # planned touchdown, a late one holds it (each within `resync_window` s)
-        r = ref.at(phase)
-        in_stride, hold = phase - k * ref.period, False
-        for i in range(4):
-            ahead = (touchdowns[i] - in_stride) % ref.period
-            behind = (in_stride - touchdowns[i]) % ref.period
-            if window <= 0:
-                break
-            if touching[i] and not r["contact"][i] and 0 < ahead <= window:
-                phase += ahead
-                r = ref.at(phase)
-            elif r["contact"][i] and not touching[i] and behind <= window:
-                hold = True
         contact_mismatch += [np.any(touching & ~r["contact"]), np.any(~touching & r["contact"])]
         u, ok = controller(q, v, r)
         qp_failures += not ok
         d.ctrl[:] = u
         for _ in range(steps_per_control):
             mujoco.mj_step(m, d)
-            qd = d.qvel[6:]
-            per_stride[k]["work"] += float(np.abs(u * qd).sum()) * m.opt.timestep
+            per_stride[k]["work"] += float(np.abs(u * d.qvel[6:]).sum()) * m.opt.timestep
         time = float(d.time)
-        phase += 0.0 if hold else dt
         per_stride[k]["q"].append(q)
         per_stride[k]["err"].append(r["q"][6:] - q[6:])
-        if int(phase // ref.period) > k and k + 1 < n_strides:
-            per_stride[k + 1]["x0"], per_stride[k + 1]["t0"] = float(d.qpos[0]), time
+        if int(time // ref.period) > k and k + 1 < n_strides:
+            per_stride[k + 1]["x0"] = float(d.qpos[0])
     survived = 0
     cot, speed = [], []
     mg = robot.mass * robot.gravity
     x_end = float(d.qpos[0])
     for k, stride in enumerate(per_stride):
-        if phase < (k + 1) * ref.period - 1e-9 or (fell and k == int(phase // ref.period)):
+        if time < (k + 1) * ref.period - 1e-9 or (fell and k == int(time // ref.period)):
             break
-        nxt = per_stride[k + 1] if k + 1 < n_strides else dict(x0=x_end, t0=time)
-        dist, duration = nxt["x0"] - stride["x0"], nxt["t0"] - stride["t0"]
+        dist = (per_stride[k + 1]["x0"] if k + 1 < n_strides else x_end) - stride["x0"]
         survived += 1
         cot.append(stride["work"] / (mg * dist) if dist > 0 else float("inf"))
-        speed.append(dist / duration)
+        speed.append(dist / ref.period)
     qs = np.array([q for s in per_stride for q in s["q"]]) if any(s["q"] for s in per_stride) else sol["q"][:1]
     errs = np.array([e for s in per_stride for e in s["err"]]) if qs.shape[0] > 1 else np.zeros((1, 12))
     return dict(

@@ -264,17 +264,13 @@ class Transcription:
         h = D["T"] / k
         rate, acc, u = D["v"][6:, :], D["a"][6:, :], D["u"]
         cols = []
-        quadratic = self.config["objective"]["power_rates"] == "quadratic"
         for i in range(k):
-            r0, rc, r1 = rate[:, 2 * i], rate[:, 2 * i + 1], rate[:, 2 * i + 2]
-            a0, a1 = acc[:, 2 * i], acc[:, 2 * i + 2]
+            r0, r1, a0, a1 = rate[:, 2 * i], rate[:, 2 * i + 2], acc[:, 2 * i], acc[:, 2 * i + 2]
             for s in self.fractions:
                 h00, h10, h01, h11 = hermite_basis(s)
                 l0, lc, l1 = quadratic_basis(s)
                 torque = l0 * u[:, 2 * i] + lc * u[:, 2 * i + 1] + l1 * u[:, 2 * i + 2]
-                qdot = (l0 * r0 + lc * rc + l1 * r1 if quadratic
-                        else h00 * r0 + h10 * h * a0 + h01 * r1 + h11 * h * a1)
-                cols.append(torque * qdot)
+                cols.append(torque * (h00 * r0 + h10 * h * a0 + h01 * r1 + h11 * h * a1))
         return ca.horzcat(*cols)
 
     def _work(self, d):

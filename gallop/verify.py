@@ -181,8 +181,7 @@ def verify_solution(sol, config):
                          config["bounds"]["speed_tolerance"] + 1e-6))
     rates = (t, sol["v"][:, 6:], sol["a"][:, 6:], sol["u"], sol["domain"], robot.mass,
              robot.gravity, distance)
-    cot_q = cost_of_transport(*rates, config["objective"]["power_points"],
-                              config["objective"].get("power_rates", "hermite"))
+    cot_q = cost_of_transport(*rates, config["objective"]["power_points"])
     cot_i = interpolated_cot(*rates)
     cot = float(sol["attrs"]["cot"])
     scale = max(abs(cot), 1e-12)

@@ -152,3 +152,16 @@ def test_simulate_writes_report(solved, tmp_path):
     assert report["gait"] == "RG2" and report["strides_run"] == 2
     assert 0 <= report["strides_survived"] <= 2 and len(report["cot_per_stride"]) == report["strides_survived"]
     assert report["cot_optimised"] == pytest.approx(float(h5py.File(solved).attrs["cot"]))
+
+
+def test_verify_file_from_before_a_new_key(solved, tmp_path):
+    """A file whose stored config predates a key is judged with today's default for it."""
+    import json
+
+    def edit(h5):
+        prov = json.loads(h5.attrs["provenance"])
+        del prov["config"]["objective"]["power_points"]  # default 4, as the file was solved
+        h5.attrs["provenance"] = json.dumps(prov)
+    proc = gallop("verify", str(_tampered(solved, tmp_path / "old.h5", edit)))
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert "PASS CoT quadrature vs stored" in proc.stdout and "CoT between nodes" in proc.stdout

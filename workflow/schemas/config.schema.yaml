@@ -97,12 +97,11 @@ properties:
   objective:
     type: object
     additionalProperties: false
-    required: [torque_regularisation, power_points, power_rates]
+    required: [torque_regularisation, power_points]
     properties:
       torque_regularisation: {type: number, minimum: 0}
       power_points: {type: integer, minimum: 2, multipleOf: 2,
                      description: "trapezoid points per interval for the CoT (even)"}
-      power_rates: {enum: [hermite, quadratic], description: "joint rates between the nodes in the CoT"}
   guess:
     type: object
     additionalProperties: false
@@ -164,7 +163,7 @@ properties:
     type: object
     additionalProperties: false
     required: [speeds, strides, timestep, control_period, contact_solref, kp, kd, w_contact, w_force, w_torque,
-               resync_window, fall_height, fall_angle_deg]
+               fall_height, fall_angle_deg]
     properties:
       speeds: {type: array, items: {$ref: "#/definitions/pos"}, description: "m/s"}
       strides: {type: integer, minimum: 1}
@@ -177,6 +176,5 @@ properties:
       w_contact: {type: number, minimum: 0}
       w_force: {type: number, minimum: 0}
       w_torque: {type: number, minimum: 0}
-      resync_window: {type: number, minimum: 0, description: "s, 0: time-indexed reference only"}
       fall_height: {$ref: "#/definitions/pos", description: "m"}
       fall_angle_deg: {$ref: "#/definitions/pos"}
