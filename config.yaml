@@ -67,6 +67,7 @@ solver:
   constr_viol_tol: 1.0e-8
   max_iter: 3000
   max_iter_warm: 1000
+  max_iter_coarse: 600       # CoT stage on guess.coarse_grid, only a start for the fine grid
   linear_solver: mumps
   objective_scale: 100.0     # Ipopt obj_scaling_factor
   mu_strategy: adaptive      # Ipopt barrier update (adaptive: fewer iterations here)

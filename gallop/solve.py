@@ -76,8 +76,8 @@ def _run(tr, stage, x0, solver_cfg, max_iter, lam=None):
     elapsed = time.perf_counter() - start
     stats = solver.stats()
     x = np.array(sol["x"]).ravel()
-    # CoT of the trajectory itself (slacks at |u qdot|, which the torque stage leaves loose)
-    cot = float(ca.Function("cot", [tr.x], [tr.objectives["cot_only"]])(tr.reset_power_slacks(x)))
+    # CoT of the trajectory itself (|u qdot|, not the slacks the torque stage leaves loose)
+    cot = float(ca.Function("cot", [tr.x], [tr.objectives["cot_exact"]])(x))
     log.info("%s stage: %s, %d iterations, %.1f s, CoT %.4f", stage, stats["return_status"],
              stats["iter_count"], elapsed, cot)
     success = stats["return_status"] == "Solve_Succeeded" or (
@@ -95,12 +95,12 @@ def _combine(first, second):
     return second
 
 
-def _cold_stages(tr, config, period):
+def _cold_stages(tr, config, period, cot_max_iter=None):
     """Squared-torque stage, then CoT stage, from the generated guess."""
     guess = guess_trajectory(tr.robot, tr.gait, tr.speed, tr.intervals, config["guess"], period)
     first = _run(tr, "torque", tr.pack(guess), config["solver"], config["solver"]["max_iter"])
     return _combine(first, _run(tr, "cot", tr.reset_power_slacks(first.x), config["solver"],
-                                config["solver"]["max_iter"]))
+                                cot_max_iter or config["solver"]["max_iter"]))
 
 
 def _coarse_first(tr, config, period):
@@ -113,7 +113,8 @@ def _coarse_first(tr, config, period):
 
     coarse_cfg = dict(config, grid=config["guess"]["coarse_grid"])
     coarse = build_nlp(tr.robot, tr.funcs, tr.gait, tr.speed, coarse_cfg)
-    first = _cold_stages(coarse, coarse_cfg, period)
+    # the coarse optimum is only a start: past max_iter_coarse it is refined as it stands
+    first = _cold_stages(coarse, coarse_cfg, period, config["solver"]["max_iter_coarse"])
     x0, _ = warm_start_vector(tr, coarse.unpack(first.x))
     return _combine(first, _run(tr, "cot", x0, config["solver"], config["solver"]["max_iter"]))
 

@@ -100,12 +100,15 @@ class Transcription:
                           else grid["intervals_other"] for d in range(gait.n_domains)]
         self.weight = robot.mass * robot.gravity  # force scale, N
         self.power_points = config["objective"]["power_points"]
+        self.slack_abs = config["objective"].get("power_abs", "slack") == "slack"
+        self.smoothing = config["objective"].get("power_smoothing", 1e-5)  # W^2
         self.fractions = sample_fractions(self.power_points)  # |u qdot| samples between nodes
         self._allocate()
         self._bounds()
         self.x = ca.MX.sym("x", self.layout.size)
         self.con = Constraints()
         self._slack_power = []  # (slack indices, power expression) pairs
+        self._power = []  # per domain: u qdot at the nodes (12, n) and between them
         self.node_out = [self._node_outputs(d) for d in range(gait.n_domains)]
         self._node_constraints()
         self._collocation()
@@ -121,9 +124,10 @@ class Transcription:
         for d, k in enumerate(self.intervals):
             n = 2 * k + 1
             lay.add(f"T{d}", 1)
-            for name, rows in (("q", 18), ("v", 18), ("a", 18), ("u", 12), ("f", 12), ("s", 12)):
+            slacks = 12 if self.slack_abs else 0  # power slacks (none for the smooth |p|)
+            for name, rows in (("q", 18), ("v", 18), ("a", 18), ("u", 12), ("f", 12), ("s", slacks)):
                 lay.add(f"{name}{d}", rows, n)
-            lay.add(f"w{d}", 12, len(self.fractions) * k)  # power slacks between the nodes
+            lay.add(f"w{d}", slacks, len(self.fractions) * k)  # power slacks between the nodes
         for e, event in enumerate(self.gait.events):
             if event.kind == "touchdown":  # 4 pyramid-edge weights per foot in stance after
                 lay.add(f"impulse{e}", 4 * (1 + len(self._old_feet(e))))
@@ -146,8 +150,9 @@ class Transcription:
             # peak-power bound stays: in the torque stage, where no objective holds them,
             # the barrier would push the slacks up without limit
             peak = (r.tau_limit * r.v_limit[6:])[:, None] / S_SCALE
-            ubx[idx["s"]] = peak
-            ubx[lay.index(f"w{d}")] = peak
+            if self.slack_abs:
+                ubx[idx["s"]] = peak
+                ubx[lay.index(f"w{d}")] = peak
             stance = _foot_rows(self.gait.stances[d])
             swing = [i for i in range(12) if i not in stance]
             lbx[idx["f"][swing]], ubx[idx["f"][swing]] = 0.0, 0.0
@@ -246,13 +251,15 @@ class Transcription:
                     pyramid = ca.vertcat(fx - mu * fz, -fx - mu * fz, fy - mu * fz, -fy - mu * fz)
                     con.add(f"friction{d}_{foot}", pyramid / self.weight, -np.inf, 0.0)
             power = D["u"] * D["v"][6:, :]
-            con.add(f"power_slack{d}", ca.vertcat(D["s"] - power, D["s"] + power), 0.0, np.inf)
-            self._slack_power.append((self.layout.index(f"s{d}"), power))
-            if len(self.fractions):
-                between = self._power_between(d)
-                con.add(f"power_slack_between{d}", ca.vertcat(D["w"] - between, D["w"] + between),
-                        0.0, np.inf)
-                self._slack_power.append((self.layout.index(f"w{d}"), between))
+            between = self._power_between(d) if len(self.fractions) else ca.MX(12, 0)
+            self._power.append((power, between))
+            if self.slack_abs:
+                con.add(f"power_slack{d}", ca.vertcat(D["s"] - power, D["s"] + power), 0.0, np.inf)
+                self._slack_power.append((self.layout.index(f"s{d}"), power))
+                if len(self.fractions):
+                    con.add(f"power_slack_between{d}",
+                            ca.vertcat(D["w"] - between, D["w"] + between), 0.0, np.inf)
+                    self._slack_power.append((self.layout.index(f"w{d}"), between))
             self._swing_clearance(d, n, self.robot.foot_radius)
 
     def _power_between(self, d):
@@ -273,11 +280,22 @@ class Transcription:
                 cols.append(torque * (h00 * r0 + h10 * h * a0 + h01 * r1 + h11 * h * a1))
         return ca.horzcat(*cols)
 
-    def _work(self, d):
-        """Trapezoidal integral (J) of the power slacks over domain d (gallop.quadrature)."""
+    def _work(self, d, rule="objective"):
+        """Trapezoidal integral (J) of |u qdot| over domain d (gallop.quadrature).
+
+        rule: "objective" (the power slacks, or the smooth |p|) or "exact" (fabs).
+        """
         D, k = self.domain(d), self.intervals[d]
         w = interval_weights(self.power_points)  # on s = 0, 1/m, ..., 1
-        s_total, w_total = ca.sum1(D["s"]), ca.sum1(D["w"])
+        power, between = self._power[d]
+        if rule == "exact":
+            at_nodes, at_between = ca.fabs(power), ca.fabs(between)
+        elif self.slack_abs:
+            at_nodes, at_between = D["s"], D["w"]
+        else:
+            at_nodes, at_between = (ca.sqrt(power ** 2 + self.smoothing),
+                                    ca.sqrt(between ** 2 + self.smoothing))
+        s_total, w_total = ca.sum1(at_nodes), ca.sum1(at_between)
         knots, mids = s_total[0::2], s_total[1::2]
         work = (w[0] * (2 * ca.sum1(ca.vec(knots)) - knots[0] - knots[-1])
                 + w[len(w) // 2] * ca.sum1(ca.vec(mids)) + w[1] * ca.sum1(ca.vec(w_total)))
@@ -375,8 +393,10 @@ class Transcription:
         torque_norm = sum(self._simpson(d, ca.sum1((self.domain(d)["u"] / tau) ** 2))
                           for d in range(self.gait.n_domains))
         cot = work / (mg * x_end)
+        exact = sum(self._work(d, "exact") for d in range(self.gait.n_domains)) / (mg * x_end)
         w = self.config["objective"]["torque_regularisation"]
         return {
+            "cot_exact": exact,  # the reported CoT: |u qdot| itself at the same points
             "cot": cot + w * torque_sq / (mg * x_end),
             # power slacks play no part here; solve.py resets them to |u qdot| afterwards
             "torque": torque_norm / self.period(),
@@ -444,6 +464,8 @@ class Transcription:
     def reset_power_slacks(self, x):
         """Copy of `x` with every power slack set to the |u qdot| it bounds."""
         x = np.array(x, float)
+        if not self._slack_power:
+            return x
         if not hasattr(self, "_power_values"):
             self._power_values = ca.Function("power", [self.x], [p for _, p in self._slack_power])
         for (index, _), value in zip(self._slack_power, self._power_values(x)):

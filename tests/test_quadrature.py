@@ -78,3 +78,27 @@ def test_objective_equals_recomputation_from_nodes(points):
     ours = cost_of_transport(traj["t"], traj["v"][:, 6:], traj["a"][:, 6:], traj["u"],
                              traj["domain"], robot.mass, robot.gravity, distance, points)
     assert ours == pytest.approx(nlp_cot, rel=1e-10)
+
+
+def test_smooth_objective_bounds_the_exact_cot():
+    """Smooth |p|: no slack variables, the reported CoT is the exact rule, and the
+    objective exceeds it by at most sqrt(eps) per joint and sample."""
+    eps = 1e-2
+    config = merge(load_config(None), {"grid": {"intervals_single": 3, "intervals_other": 2},
+                                       "objective": {"power_abs": "smooth", "power_smoothing": eps}})
+    robot = build_robot(config)
+    funcs = node_functions(robot, build_dynamics(robot), compile=False)
+    tr = build_nlp(robot, funcs, get_gait("RG2"), 2.0, config)
+    assert tr.layout.blocks["s0"][1][0] == 0 and tr.layout.blocks["w0"][1][0] == 0
+    rng = np.random.default_rng(2)
+    x = rng.uniform(-1, 1, tr.layout.size)
+    x[tr.layout.index("q0")[0, 0]], x[tr.layout.index("q7")[0, -1]] = 0.0, 0.7
+    for d in range(8):
+        x[tr.layout.index(f"T{d}")] = rng.uniform(0.03, 0.1)
+    cot = {k: float(ca.Function("c", [tr.x], [tr.objectives[k]])(x)) for k in ("cot_only", "cot_exact")}
+    traj = tr.unpack(x)
+    exact = cost_of_transport(traj["t"], traj["v"][:, 6:], traj["a"][:, 6:], traj["u"], traj["domain"],
+                              robot.mass, robot.gravity, 0.7, config["objective"]["power_points"])
+    assert cot["cot_exact"] == pytest.approx(exact, rel=1e-10)
+    bound = 12 * np.sqrt(eps) * traj["durations"].sum() / (robot.mass * robot.gravity * 0.7)
+    assert 0.0 < cot["cot_only"] - cot["cot_exact"] <= bound

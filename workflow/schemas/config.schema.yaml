@@ -102,6 +102,9 @@ properties:
       torque_regularisation: {type: number, minimum: 0}
       power_points: {type: integer, minimum: 2, multipleOf: 2,
                      description: "trapezoid points per interval for the CoT (even)"}
+      power_abs: {enum: [slack, smooth],
+                  description: "|u qdot| by exact slacks or by sqrt(p^2 + power_smoothing)"}
+      power_smoothing: {$ref: "#/definitions/pos", description: "W^2, eps of the smooth |p|"}
   guess:
     type: object
     additionalProperties: false
@@ -122,13 +125,14 @@ properties:
   solver:
     type: object
     additionalProperties: false
-    required: [tol, constr_viol_tol, max_iter, max_iter_warm, linear_solver, objective_scale, mu_strategy,
+    required: [tol, constr_viol_tol, max_iter, max_iter_warm, max_iter_coarse, linear_solver, objective_scale, mu_strategy,
                print_level, compile, cache_dir]
     properties:
       tol: {$ref: "#/definitions/pos"}
       constr_viol_tol: {$ref: "#/definitions/pos"}
       max_iter: {type: integer, minimum: 1}
       max_iter_warm: {type: integer, minimum: 1}
+      max_iter_coarse: {type: integer, minimum: 1, description: "CoT stage on guess.coarse_grid"}
       linear_solver: {type: string, enum: [mumps]}
       objective_scale: {$ref: "#/definitions/pos", description: "Ipopt obj_scaling_factor"}
       mu_strategy: {type: string, enum: [monotone, adaptive]}
