@@ -53,7 +53,9 @@ grid:
 
 objective:
   torque_regularisation: 1.0e-3   # weight of the normalised squared-torque integral added to the CoT
-  power_points: 4                 # |u qdot| on 4 + 1 equally spaced points per interval (even; gallop/quadrature.py)
+  power_points: 8                 # |u qdot| on 8 + 1 equally spaced points per interval (even; gallop/quadrature.py)
+  power_abs: smooth               # |p| by exact slacks (slack) or by sqrt(p^2 + power_smoothing) (smooth)
+  power_smoothing: 1.0e-2         # W^2, the smooth form's eps: |p| + at most 0.1 W per joint and sample
 
 guess:
   stride_periods: [0.36]     # s, cold solves try each and keep the best verified solution
@@ -61,10 +63,11 @@ guess:
   swing_height: 0.06         # m, peak lift of a swing foot above its stance height
   single_fraction: 0.16      # share of the stride per single-stance domain (the rest split evenly)
   coarse_grid: {intervals_single: 3, intervals_other: 2}   # cold solves start here, then refine
+  coarse_power_abs: slack    # objective.power_abs on the coarse grid
 
 solver:
-  tol: 1.0e-8
-  constr_viol_tol: 1.0e-8
+  tol: 1.0e-4               # Ipopt's scaled KKT error (objective scaled by objective_scale)
+  constr_viol_tol: 1.0e-7    # largest constraint residual (rad, m, m/s, N, N m), below verify's tolerances
   max_iter: 3000
   max_iter_warm: 1000
   max_iter_coarse: 600       # CoT stage on guess.coarse_grid, only a start for the fine grid

@@ -96,10 +96,21 @@ def _combine(first, second):
 
 
 def _cold_stages(tr, config, period, cot_max_iter=None):
-    """Squared-torque stage, then CoT stage, from the generated guess."""
+    """Squared-torque stage, then CoT stage, from the generated guess.
+
+    The torque stage runs without power slacks, which it leaves loose for the barrier
+    to wander in (TG2, RG2 on 3/2: 800 to 1052 iterations with them, 35 to 70 without).
+    """
+    from gallop.transcription import build_nlp
+
     guess = guess_trajectory(tr.robot, tr.gait, tr.speed, tr.intervals, config["guess"], period)
-    first = _run(tr, "torque", tr.pack(guess), config["solver"], config["solver"]["max_iter"])
-    return _combine(first, _run(tr, "cot", tr.reset_power_slacks(first.x), config["solver"],
+    plain = tr
+    if tr.slack_abs:
+        plain = build_nlp(tr.robot, tr.funcs, tr.gait, tr.speed,
+                          dict(config, objective=dict(config["objective"], power_abs="smooth")))
+    first = _run(plain, "torque", plain.pack(guess), config["solver"], config["solver"]["max_iter"])
+    x0 = tr.pack(plain.unpack(first.x)) if plain is not tr else first.x
+    return _combine(first, _run(tr, "cot", x0, config["solver"],
                                 cot_max_iter or config["solver"]["max_iter"]))
 
 
@@ -111,7 +122,8 @@ def _coarse_first(tr, config, period):
     """
     from gallop.transcription import build_nlp
 
-    coarse_cfg = dict(config, grid=config["guess"]["coarse_grid"])
+    coarse_cfg = dict(config, grid=config["guess"]["coarse_grid"],
+                      objective=dict(config["objective"], power_abs=config["guess"]["coarse_power_abs"]))
     coarse = build_nlp(tr.robot, tr.funcs, tr.gait, tr.speed, coarse_cfg)
     # the coarse optimum is only a start: past max_iter_coarse it is refined as it stands
     first = _cold_stages(coarse, coarse_cfg, period, config["solver"]["max_iter_coarse"])

@@ -147,8 +147,7 @@ class Transcription:
             # power slacks: no bound s >= 0, which s >= +-u qdot implies and which makes
             # three constraints active where u qdot = 0, a degenerate vertex (measured with
             # no slack bounds: 188 against 244 iterations, TG2 warm to 2.1 m/s); the
-            # peak-power bound stays: in the torque stage, where no objective holds them,
-            # the barrier would push the slacks up without limit
+            # peak-power bound stays, a harmless cap on slacks the objective holds down
             peak = (r.tau_limit * r.v_limit[6:])[:, None] / S_SCALE
             if self.slack_abs:
                 ubx[idx["s"]] = peak
@@ -398,7 +397,7 @@ class Transcription:
         return {
             "cot_exact": exact,  # the reported CoT: |u qdot| itself at the same points
             "cot": cot + w * torque_sq / (mg * x_end),
-            # power slacks play no part here; solve.py resets them to |u qdot| afterwards
+            # solved on a slack-free transcription (solve._cold_stages)
             "torque": torque_norm / self.period(),
             "cot_only": cot,
         }

@@ -97,7 +97,7 @@ properties:
   objective:
     type: object
     additionalProperties: false
-    required: [torque_regularisation, power_points]
+    required: [torque_regularisation, power_points, power_abs, power_smoothing]
     properties:
       torque_regularisation: {type: number, minimum: 0}
       power_points: {type: integer, minimum: 2, multipleOf: 2,
@@ -122,6 +122,7 @@ properties:
         properties:
           intervals_single: {type: integer, minimum: 1}
           intervals_other: {type: integer, minimum: 1}
+      coarse_power_abs: {enum: [slack, smooth], description: "objective.power_abs on coarse_grid"}
   solver:
     type: object
     additionalProperties: false
