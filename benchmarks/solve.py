@@ -7,7 +7,8 @@ of the dynamics Jacobian per node next to pinocchio's computeRNEADerivatives.
 
 Each gait's solutions go under --out/{gait}/ (default results/benchmark) with its
 measurements in benchmark.json, so gaits can be run in separate processes (one thread
-each) and a gait already measured is skipped unless --force. Every file is verified.
+each) and a gait already measured is skipped unless --force (with --refine, only its
+refinement is added). Every file is verified.
 """
 
 import argparse
@@ -83,7 +84,6 @@ def _measure(result, path, config):
 
 def bench_gait(config, gid, out, refine):
     """Cold at 2.0 m/s, warm steps to 2.1 and 1.9, and optionally the refined grid."""
-    from gallop.config import merge
     from gallop.gaits import get_gait
     from gallop.storage import read_solution
     from gallop.study import build_problem, solve_to_file
@@ -103,13 +103,30 @@ def bench_gait(config, gid, out, refine):
         row[f"warm{speed:.1f}"] = _measure(
             solve_to_file(config, gait, speed, path, read_solution(seed), seed, _provenance(config)),
             path, config)
-    if refine and row["cold"]["status"] == "Solve_Succeeded":
-        fine_cfg = merge(config, {"grid": {k: 2 * v for k, v in config["grid"].items()}})
-        path = out / gid / "v2.00-fine.h5"
-        row["fine"] = _measure(solve_to_file(fine_cfg, gait, 2.0, path, read_solution(seed), seed,
-                                             _provenance(fine_cfg)), path, fine_cfg)
-        row["fine"]["grid"] = fine_cfg["grid"]
-        row["cot_change_percent"] = 100 * (row["fine"]["cot"] - row["cold"]["cot"]) / row["cold"]["cot"]
+    if refine:
+        refine_gait(config, row, out)
+    return row
+
+
+def refine_gait(config, row, out):
+    """Add to `row` the warm-started solve at 2.0 m/s on a grid twice as fine."""
+    from gallop.config import merge
+    from gallop.gaits import get_gait
+    from gallop.storage import read_solution
+    from gallop.study import solve_to_file
+
+    from gallop.cli import _provenance
+
+    if row["cold"]["status"] != "Solve_Succeeded":
+        return row
+    gid = row["gait"]
+    seed = out / gid / "v2.00.h5"
+    fine_cfg = merge(config, {"grid": {k: 2 * v for k, v in config["grid"].items()}})
+    path = out / gid / "v2.00-fine.h5"
+    row["fine"] = _measure(solve_to_file(fine_cfg, get_gait(gid), 2.0, path, read_solution(seed), seed,
+                                         _provenance(fine_cfg)), path, fine_cfg)
+    row["fine"]["grid"] = fine_cfg["grid"]
+    row["cot_change_percent"] = 100 * (row["fine"]["cot"] - row["cold"]["cot"]) / row["cold"]["cot"]
     return row
 
 
@@ -164,8 +181,12 @@ def main():
     for gid in args.gaits:
         record = args.out / gid / "benchmark.json"
         if record.exists() and not args.force:
-            continue
-        row = bench_gait(config, gid, args.out, args.refine)
+            row = json.loads(record.read_text())
+            if not args.refine or "fine" in row:
+                continue
+            row = refine_gait(config, row, args.out)  # measured earlier without --refine
+        else:
+            row = bench_gait(config, gid, args.out, args.refine)
         record.write_text(json.dumps(row, indent=1))
         print(json.dumps(row), flush=True)
     print_table(args.out)
