@@ -61,7 +61,7 @@ def test_rule_weights_and_bad_point_count():
 def test_objective_equals_recomputation_from_nodes(points):
     """The NLP's CoT (slacks at |u qdot|) equals quadrature.cost_of_transport of unpack(x)."""
     config = merge(load_config(None), {"grid": {"intervals_single": 3, "intervals_other": 2},
-                                       "objective": {"power_points": points}})
+                                       "objective": {"power_points": points, "power_abs": "slack"}})
     robot = build_robot(config)
 
     funcs = node_functions(robot, build_dynamics(robot), compile=False)

@@ -160,7 +160,7 @@ def test_verify_file_from_before_a_new_key(solved, tmp_path):
 
     def edit(h5):
         prov = json.loads(h5.attrs["provenance"])
-        del prov["config"]["objective"]["power_points"]  # default 4, as the file was solved
+        del prov["config"]["objective"]["power_smoothing"]  # default 1e-2, as the file was solved
         h5.attrs["provenance"] = json.dumps(prov)
     proc = gallop("verify", str(_tampered(solved, tmp_path / "old.h5", edit)))
     assert proc.returncode == 0, proc.stdout + proc.stderr
