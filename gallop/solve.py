@@ -1,10 +1,11 @@
 """Solving one gait at one speed with Ipopt (MUMPS, exact Hessian, one thread).
 
-Cold: from the generated guess, a squared-torque stage, then the CoT stage (with the
-exact slack form of |power| and a small torque regulariser); each guessed stride
-period in `guess.stride_periods` is tried and the lowest-CoT verified result kept.
+Cold: from the generated guess, a squared-torque stage, then the CoT stage (|power|
+in the form of `objective.power_abs`, plus a small torque regulariser), first on
+`guess.coarse_grid` and then on the study's grid; each guessed stride period in
+`guess.stride_periods` is tried and the lowest-CoT verified result kept.
 Warm: the CoT stage from a stored neighbour (primal and multipliers when the grids
-match, interpolated per domain otherwise).
+match, resampled per domain otherwise).
 
 Public names: SolveResult, ipopt_options, solve_cold, solve_warm, warm_start_vector.
 """

@@ -17,8 +17,10 @@ the velocity-level form, which `verify` measures at every stored node.
 
 The CoT objective integrates |u_j qdot_j| with the trapezoidal rule on the nodes and on
 points between them (gallop.quadrature: the transcription's interpolation of rates and
-torques), with the exact slack form s >= +-u_j qdot_j (s = |u_j qdot_j| at the
-optimum), so the stored nodes alone reproduce the optimiser's value.
+torques), so the stored nodes alone reproduce the optimiser's value. |p| is either
+the exact slack form s >= +-u_j qdot_j (s = |u_j qdot_j| at the optimum;
+`objective.power_abs: slack`) or SPEC 3's smooth sqrt(p^2 + eps) (`smooth`, no slack
+variables); the CoT reported (`objectives["cot_exact"]`) is plain |p| in both.
 
 Public names: Layout, Transcription, build_nlp.
 """
@@ -100,8 +102,8 @@ class Transcription:
                           else grid["intervals_other"] for d in range(gait.n_domains)]
         self.weight = robot.mass * robot.gravity  # force scale, N
         self.power_points = config["objective"]["power_points"]
-        self.slack_abs = config["objective"].get("power_abs", "slack") == "slack"
-        self.smoothing = config["objective"].get("power_smoothing", 1e-5)  # W^2
+        self.slack_abs = config["objective"]["power_abs"] == "slack"
+        self.smoothing = config["objective"]["power_smoothing"]  # W^2
         self.fractions = sample_fractions(self.power_points)  # |u qdot| samples between nodes
         self._allocate()
         self._bounds()

@@ -108,7 +108,7 @@ properties:
   guess:
     type: object
     additionalProperties: false
-    required: [stride_periods, base_height, swing_height, single_fraction]
+    required: [stride_periods, base_height, swing_height, single_fraction, coarse_power_abs]
     properties:
       stride_periods: {type: array, minItems: 1, items: {$ref: "#/definitions/pos"}, description: "s"}
       base_height: {$ref: "#/definitions/pos", description: "m"}
