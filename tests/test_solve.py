@@ -160,8 +160,10 @@ def test_verify_file_from_before_a_new_key(solved, tmp_path):
 
     def edit(h5):
         prov = json.loads(h5.attrs["provenance"])
-        del prov["config"]["objective"]["power_smoothing"]  # default 1e-2, as the file was solved
+        # a key verify reads, whose default (1e-2 m/s) is what the file was judged by
+        del prov["config"]["verify"]["foot_speed"]
         h5.attrs["provenance"] = json.dumps(prov)
     proc = gallop("verify", str(_tampered(solved, tmp_path / "old.h5", edit)))
     assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert "PASS stance foot speed" in proc.stdout and "<= 0.01" in proc.stdout
     assert "PASS CoT quadrature vs stored" in proc.stdout and "CoT between nodes" in proc.stdout
