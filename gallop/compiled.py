@@ -4,12 +4,15 @@ The NLP's nonlinear parts are two small functions evaluated at every node and ev
 
     node(z)   z = [q, v, a, u, f] (78)  -> [dynamics residual (18), foot acceleration (12),
                                             foot position (12), foot velocity (12)]
+    hess(z, mu) mu (54)                 -> Hessian (78, 78) of mu . node(z)
     impact(z) z = [q, v-, v+, Lambda] (66) -> [M (v+ - v-) - J^T Lambda (18), J v+ (12)]
 
-Each is generated as C with its Jacobian, its reverse derivative and the Jacobian of
-that (what Ipopt's exact Hessian needs through `casadi.external`), compiled into a shared library named by a
-hash of the model and CasADi's version, and mapped over the nodes by the
-transcription. With compile off, the same SX functions are used uncompiled.
+node is generated as C with its Jacobian and reverse derivative, and hess beside it
+(gallop.derivatives assembles the NLP's Hessian from it: 100k instructions against
+186k for the Jacobian of the reverse derivative, which also carries J^T), compiled
+into a shared library named by a hash of the model and CasADi's version, and mapped
+over the nodes by the transcription. With compile off, the same SX functions are
+used uncompiled.
 
 Public names: NODE_OUT, NodeFunctions, node_functions.
 """
@@ -35,6 +38,7 @@ NODE_OUT = {"residual": slice(0, 18), "foot_acc": slice(18, 30), "foot_pos": sli
 @dataclass(frozen=True)
 class NodeFunctions:
     node: ca.Function
+    hess: ca.Function
     impact: ca.Function
 
 
@@ -46,12 +50,14 @@ def _symbolic(dyn):
         ca.reshape(dyn.foot_acceleration(q, v, a), 12, 1),
         ca.reshape(dyn.foot_position(q), 12, 1),
         ca.reshape(dyn.foot_velocity(q, v), 12, 1))])
+    mu = ca.SX.sym("mu", 54)
+    hess = ca.Function("gallop_node_hess", [z, mu], [ca.hessian(ca.dot(mu, node(z)), z)[0]])
     w = ca.SX.sym("w", 66)
     q, vm, vp, lam = w[0:18], w[18:36], w[36:54], w[54:66]
     J = dyn.foot_jacobian(q)
     impact = ca.Function("gallop_impact", [w], [ca.vertcat(
         ca.mtimes(dyn.mass_matrix(q), vp - vm) - ca.mtimes(J.T, lam), ca.mtimes(J, vp))])
-    return node, impact
+    return node, hess, impact
 
 
 def _model_key(robot):
@@ -66,7 +72,7 @@ def _model_key(robot):
     return hashlib.sha256("|".join(parts).encode()).hexdigest()[:16]
 
 
-CODEGEN_REVISION = "cse-1"  # part of the cache key: bump when the generated code changes
+CODEGEN_REVISION = "cse-2-hess"  # part of the cache key: bump when the generated code changes
 
 
 def _with_cse(fun):
@@ -81,20 +87,16 @@ def _with_cse(fun):
     return ca.Function(fun.name(), args, outs, fun.name_in(), fun.name_out())
 
 
-def _compile(functions, library):
-    """Generate C for the functions and two levels of Jacobians; gcc it to `library`."""
+def _compile(node, hess, library):
+    """Generate C for node, its Jacobian and reverse derivative, and hess; gcc it to `library`."""
     library.parent.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(dir=library.parent) as tmp:
         cwd = os.getcwd()
         os.chdir(tmp)  # CasADi writes generated files into the working directory
         try:
             cg = ca.CodeGenerator("gallop_nlp.c")
-            for fun in functions:
-                # Jacobian for the constraint Jacobian; reverse mode and its Jacobian for
-                # the exact Hessian of the Lagrangian (much smaller than jac of jac)
-                adjoint = fun.reverse(1)
-                for f in (fun, fun.jacobian(), adjoint, adjoint.jacobian()):
-                    cg.add(_with_cse(f))
+            for f in (node, node.jacobian(), node.reverse(1), hess):
+                cg.add(_with_cse(f))
             cg.generate()
         finally:
             os.chdir(cwd)
@@ -106,12 +108,13 @@ def _compile(functions, library):
 
 def node_functions(robot, dyn, compile=True, cache_dir=".gallop-cache"):
     """The node and impact functions, compiled and cached when `compile`."""
-    node, impact = _symbolic(dyn)
+    node, hess, impact = _symbolic(dyn)
     if not compile:
-        return NodeFunctions(node, impact)
+        return NodeFunctions(node, hess, impact)
     library = Path(cache_dir).resolve() / f"gallop_nlp_{_model_key(robot)}.so"
     if not library.exists():
         log.info("compiling NLP functions into %s", library)
-        _compile((node,), library)
+        _compile(node, hess, library)
     # impact is evaluated at 4 events only; CasADi's virtual machine is fast enough there
-    return NodeFunctions(ca.external("gallop_node", str(library)), impact)
+    return NodeFunctions(ca.external("gallop_node", str(library)),
+                         ca.external("gallop_node_hess", str(library)), impact)

@@ -68,6 +68,8 @@ def _run(tr, stage, x0, solver_cfg, max_iter, lam=None):
     opts = ipopt_options(solver_cfg, lam is not None, max_iter)
     if stage == "torque":  # only a starting point for the CoT stage: a loose tolerance
         opts.update({"ipopt.tol": 1e-4, "ipopt.acceptable_tol": 1e-3})
+    derivs = tr.derivatives(stage)  # structured exact derivatives (gallop.derivatives)
+    opts.update(jac_g=derivs["jac_g"], hess_lag=derivs["hess_lag"])
     solver = ca.nlpsol(f"gallop_{stage}", "ipopt", tr.nlp(stage), opts)
     args = dict(x0=np.clip(x0, tr.lbx, tr.ubx), lbx=tr.lbx, ubx=tr.ubx, lbg=tr.lbg, ubg=tr.ubg)
     if lam is not None:

@@ -111,14 +111,21 @@ class Transcription:
         self.con = Constraints()
         self._slack_power = []  # (slack indices, power expression) pairs
         self._power = []  # per domain: u qdot at the nodes (12, n) and between them
-        self.node_out = [self._node_outputs(d) for d in range(gait.n_domains)]
+        # the constraints are built on symbols for the node outputs, substituted below:
+        # gallop.derivatives exploits that split (g = G(x, N(x)), linear in N)
+        self.node_sym = [ca.MX.sym(f"node{d}", 54, n) for d, n in enumerate(self.node_counts())]
+        self.node_out = self.node_sym
         self._node_constraints()
         self._collocation()
         self._events()
         self._stride()
         self.objectives = self._objectives()
         self.lbg, self.ubg = np.concatenate(self.con.lb), np.concatenate(self.con.ub)
-        self.g = ca.vertcat(*self.con.g)
+        self.g_split = ca.vertcat(*self.con.g)
+        node_values = [self.funcs.node.map(n)(self.node_inputs(d))
+                       for d, n in enumerate(self.node_counts())]
+        self.g = ca.substitute([self.g_split], self.node_sym, node_values)[0]
+        self._derivatives = {}
 
     # -- decision vector ------------------------------------------------------------
     def _allocate(self):
@@ -215,12 +222,10 @@ class Transcription:
         return np.concatenate(out)
 
     # -- constraints ----------------------------------------------------------------
-    def _node_outputs(self, d):
-        """Node function (residual, foot acc/pos/vel) over the nodes of domain d: (54, n)."""
-        D = self.domain(d)
-        n = D["q"].shape[1]
-        z = ca.vertcat(D["q"], D["v"], D["a"], D["u"], D["f"])
-        return self.funcs.node.map(n)(z)
+    def node_inputs(self, d, x=None):
+        """Inputs (78, n) of the node function at the nodes of domain d (linear in x)."""
+        D = self.domain(d, x)
+        return ca.vertcat(D["q"], D["v"], D["a"], D["u"], D["f"])
 
     def _node_constraints(self):
         con, b = self.con, self.config["bounds"]
@@ -406,6 +411,17 @@ class Transcription:
 
     def nlp(self, stage="cot"):
         return {"x": self.x, "f": self.objectives[stage], "g": self.g}
+
+    def derivatives(self, stage="cot"):
+        """nlpsol options jac_g and hess_lag for `stage` (gallop.derivatives), built once."""
+        from gallop.derivatives import derivative_functions, node_structure
+
+        if stage not in self._derivatives:
+            if "structure" not in self._derivatives:
+                self._derivatives["structure"] = node_structure(self)
+            self._derivatives[stage] = derivative_functions(
+                self, self._derivatives["structure"], self.objectives[stage])
+        return self._derivatives[stage]
 
     # -- packing --------------------------------------------------------------------
     def node_times(self, x):
