@@ -79,7 +79,8 @@ def _verified(path, config):
 
 def _measure(result, path, config):
     return {"s": round(result.solve_time_s, 1), "it": result.iterations, "status": result.status,
-            "cot": result.cot, "verify": _verified(path, config)}
+            "cot": result.cot, "verify": _verified(path, config),
+            "stages": [[name, status, it, round(sec, 1)] for name, status, it, sec in result.stages]}
 
 
 def bench_gait(config, gid, out, refine):

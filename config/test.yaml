@@ -6,6 +6,7 @@ grid: {intervals_single: 3, intervals_other: 2}
 # the coarse grid's form of the CoT (guess.coarse_power_abs): the smooth |p| takes
 # thousands of iterations here (TG2 at 2 m/s stopped at 3000), the slack form 600 or so
 objective: {power_abs: slack, power_points: 4}
+guess: {stride_periods: [0.36]}   # one guess: a few minutes, not three times that
 validation: {torso_speed: 2.0, diagram_speed: 2.0}
 verify:
   # the coarse grid's interpolated CoT is 7% above its quadrature (TG2, RG2 at 2 m/s);

@@ -138,7 +138,8 @@ def solve_cold(tr, config, accept=None):
     """Cold solve of a transcription from generated guesses.
 
     When `guess.coarse_grid` is set and differs from the grid, each guess is solved
-    on that grid first and refined (grid continuation).
+    on that grid first and refined (grid continuation). The result's iterations,
+    time and stages cover every guess tried; its point is the best one.
 
     Parameters
     ----------
@@ -147,12 +148,19 @@ def solve_cold(tr, config, accept=None):
     """
     coarse = config["guess"].get("coarse_grid")
     staged = _coarse_first if coarse and coarse != config["grid"] else _cold_stages
-    best = None
+    best, iterations, seconds, stages = None, 0, 0.0, []
     for period in config["guess"]["stride_periods"]:
         result = staged(tr, config, period)
         ok = result.success and (accept is None or accept(result))
+        log.info("guess with stride period %.3f s: %s, CoT %.4f, %s", period, result.status,
+                 result.cot, "accepted" if ok else "rejected")
+        iterations += result.iterations
+        seconds += result.solve_time_s
+        stages += [(f"{name} (period {period:g} s{'' if ok else ', rejected'})", *rest)
+                   for name, *rest in result.stages]
         if best is None or (ok and (not best[0] or result.cot < best[1].cot)):
             best = (ok, result)
+    best[1].iterations, best[1].solve_time_s, best[1].stages = iterations, seconds, stages
     return best[1]
 
 
