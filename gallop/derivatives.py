@@ -94,4 +94,4 @@ def derivative_functions(tr, structure, objective):
     hess = L_xx(x, n_val, lam_f, lam_g) + ca.triu(ca.mtimes(s.P.T, ca.mtimes(H_nodes, s.P)))
     hess_lag = ca.Function("nlp_hess_l", [x, p, lam_f, lam_g], [hess],
                            ["x", "p", "lam_f", "lam_g"], ["triu_hess_gamma_x_x"])
-    return {"jac_g": jac_g, "hess_lag": hess_lag, "objective": F}
+    return {"jac_g": jac_g, "hess_lag": hess_lag}

@@ -34,6 +34,13 @@ def previous_speed_solution(wildcards):
     return {"warm": solution_path(wildcards.gait, SPEEDS[i - 1 if i > seed else i + 1])}
 
 
+def solve_runtime(wildcards):
+    """Minutes for a solve job: a cold seed tries every guessed stride period."""
+    if wildcards.speed == SEED:
+        return 60 * len(config["guess"]["stride_periods"])
+    return 60
+
+
 def all_solutions():
     return [solution_path(g, s) for g in GAITS for s in SPEEDS]
 

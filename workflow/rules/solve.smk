@@ -15,7 +15,7 @@ rule solve:
         "results/benchmarks/solve/{gait}/v{speed}.tsv"
     threads: 1
     resources:
-        runtime=60,
+        runtime=solve_runtime,
         mem_mb=3000,
         cpus_per_task=1,
     shell:
