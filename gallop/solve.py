@@ -144,11 +144,13 @@ def solve_cold(tr, config, accept=None):
     Parameters
     ----------
     accept : callable(SolveResult) -> bool, optional
-        Independent check of a converged result (e.g. verify); the best accepted one wins.
+        Independent check of a converged result (e.g. verify). The lowest CoT among
+        accepted results wins; without one, the lowest converged, then the lowest.
     """
     coarse = config["guess"].get("coarse_grid")
     staged = _coarse_first if coarse and coarse != config["grid"] else _cold_stages
     best, iterations, seconds, stages = None, 0, 0.0, []
+    # ranking: verified before merely converged before failed, then the lowest CoT
     for period in config["guess"]["stride_periods"]:
         result = staged(tr, config, period)
         ok = result.success and (accept is None or accept(result))
@@ -158,8 +160,9 @@ def solve_cold(tr, config, accept=None):
         seconds += result.solve_time_s
         stages += [(f"{name} (period {period:g} s{'' if ok else ', rejected'})", *rest)
                    for name, *rest in result.stages]
-        if best is None or (ok and (not best[0] or result.cot < best[1].cot)):
-            best = (ok, result)
+        rank = (not ok, not result.success, result.cot)
+        if best is None or rank < best[0]:
+            best = (rank, result)
     best[1].iterations, best[1].solve_time_s, best[1].stages = iterations, seconds, stages
     return best[1]
 

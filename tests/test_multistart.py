@@ -1,0 +1,41 @@
+"""Choice among cold-solve guesses (gallop.solve.solve_cold): the lowest CoT that
+converged and passed the independent check wins, and the effort of every guess is
+counted. The staged solves are replaced by recorded outcomes; the real solves are
+exercised in test_solve.py."""
+
+import numpy as np
+
+import gallop.solve as solve
+from gallop.solve import SolveResult
+
+
+def _result(success, status, cot, iterations):
+    return SolveResult(success, status, iterations, 10.0 * iterations, np.array([cot]), np.zeros(1),
+                       np.zeros(1), cot, [("cot", status, iterations, 10.0 * iterations)])
+
+
+def test_lowest_verified_cot_wins_and_effort_is_summed(monkeypatch):
+    outcomes = {
+        0.30: _result(True, "Solve_Succeeded", 0.25, 100),
+        0.36: _result(True, "Solve_Succeeded", 0.20, 200),  # converged, fails the check
+        0.42: _result(False, "Maximum_Iterations_Exceeded", 0.10, 300),
+        0.48: _result(True, "Solve_Succeeded", 0.24, 50),
+    }
+    monkeypatch.setattr(solve, "_cold_stages", lambda tr, config, period: outcomes[period])
+    config = {"guess": {"stride_periods": list(outcomes), "coarse_grid": None}, "grid": {}}
+    best = solve.solve_cold(None, config, accept=lambda r: r.cot != 0.20)
+    assert best.cot == 0.24
+    assert best.iterations == 650 and best.solve_time_s == 6500.0
+    names = [s[0] for s in best.stages]
+    assert names == ["cot (period 0.3 s)", "cot (period 0.36 s, rejected)",
+                     "cot (period 0.42 s, rejected)", "cot (period 0.48 s)"]
+
+
+def test_without_an_accepted_guess_a_converged_one_is_preferred(monkeypatch):
+    outcomes = {0.30: _result(False, "Maximum_Iterations_Exceeded", 0.1, 10),
+                0.36: _result(True, "Solve_Succeeded", 0.3, 10),
+                0.42: _result(True, "Solve_Succeeded", 0.2, 10)}
+    monkeypatch.setattr(solve, "_cold_stages", lambda tr, config, period: outcomes[period])
+    config = {"guess": {"stride_periods": list(outcomes), "coarse_grid": None}, "grid": {}}
+    best = solve.solve_cold(None, config, accept=lambda r: False)
+    assert best.cot == 0.2 and best.success
