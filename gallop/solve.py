@@ -192,4 +192,7 @@ def warm_start_vector(tr, seed):
 def solve_warm(tr, config, seed):
     """CoT-stage solve warm-started from `seed` (a dict of gallop.storage.read_solution)."""
     x0, lam = warm_start_vector(tr, seed)
-    return _run(tr, "cot", x0, config["solver"], config["solver"]["max_iter_warm"], lam)
+    # a seed on another grid is resampled without multipliers: a weaker start, which
+    # gets the cold limit (TGE refined onto 20/10 stopped at max_iter_warm, 1000)
+    limit = config["solver"]["max_iter_warm" if lam is not None else "max_iter"]
+    return _run(tr, "cot", x0, config["solver"], limit, lam)
