@@ -30,12 +30,11 @@ class NodeStructure:
     G: ca.Function  # (x, N) -> g, expanded to SX
     C: ca.DM  # dG/dN (ng, 54 * nodes)
     P: ca.DM  # dZ/dx (78 * nodes, nx)
-    counts: tuple  # nodes per domain
 
 
 def node_structure(tr):
     """C, P and the expanded G of a transcription (gallop.transcription.Transcription)."""
-    n_all = ca.vertcat(*[ca.vec(s) for s in tr.node_sym])
+    n_all = ca.vertcat(*[ca.vec(s) for s in tr.node_out])
     G = ca.Function("gallop_G", [tr.x, n_all], [tr.g_split]).expand()
     xs, ns = ca.SX.sym("x", tr.x.shape[0]), ca.SX.sym("N", n_all.shape[0])
     dG_dN = ca.jacobian(G(xs, ns), ns)
@@ -45,7 +44,7 @@ def node_structure(tr):
     P = ca.jacobian(z, xs)
     if ca.depends_on(P, xs):
         raise AssertionError("node inputs must be linear in the decision vector")
-    return NodeStructure(G, ca.DM(ca.evalf(dG_dN)), ca.DM(ca.evalf(P)), tuple(tr.node_counts()))
+    return NodeStructure(G, ca.DM(ca.evalf(dG_dN)), ca.DM(ca.evalf(P)))
 
 
 def _blocks(fun, tr, x, extra):

@@ -113,8 +113,7 @@ class Transcription:
         self._power = []  # per domain: u qdot at the nodes (12, n) and between them
         # the constraints are built on symbols for the node outputs, substituted below:
         # gallop.derivatives exploits that split (g = G(x, N(x)), linear in N)
-        self.node_sym = [ca.MX.sym(f"node{d}", 54, n) for d, n in enumerate(self.node_counts())]
-        self.node_out = self.node_sym
+        self.node_out = [ca.MX.sym(f"node{d}", 54, n) for d, n in enumerate(self.node_counts())]
         self._node_constraints()
         self._collocation()
         self._events()
@@ -124,7 +123,7 @@ class Transcription:
         self.g_split = ca.vertcat(*self.con.g)
         node_values = [self.funcs.node.map(n)(self.node_inputs(d))
                        for d, n in enumerate(self.node_counts())]
-        self.g = ca.substitute([self.g_split], self.node_sym, node_values)[0]
+        self.g = ca.substitute([self.g_split], self.node_out, node_values)[0]
         self._derivatives = {}
 
     # -- decision vector ------------------------------------------------------------
