@@ -124,7 +124,7 @@ class Transcription:
         node_values = [self.funcs.node.map(n)(self.node_inputs(d))
                        for d, n in enumerate(self.node_counts())]
         self.g = ca.substitute([self.g_split], self.node_out, node_values)[0]
-        self._derivatives = {}
+        self._structure, self._derivatives = None, {}  # built on first use
 
     # -- decision vector ------------------------------------------------------------
     def _allocate(self):
@@ -415,11 +415,10 @@ class Transcription:
         """nlpsol options jac_g and hess_lag for `stage` (gallop.derivatives), built once."""
         from gallop.derivatives import derivative_functions, node_structure
 
+        if self._structure is None:
+            self._structure = node_structure(self)
         if stage not in self._derivatives:
-            if "structure" not in self._derivatives:
-                self._derivatives["structure"] = node_structure(self)
-            self._derivatives[stage] = derivative_functions(
-                self, self._derivatives["structure"], self.objectives[stage])
+            self._derivatives[stage] = derivative_functions(self, self._structure, self.objectives[stage])
         return self._derivatives[stage]
 
     # -- packing --------------------------------------------------------------------
