@@ -73,6 +73,7 @@ solver:
   max_iter: 3000
   max_iter_warm: 1000
   max_iter_coarse: 600       # CoT stage on guess.coarse_grid, only a start for the fine grid
+  warm_retry_restoration: true   # a failed warm step is retried once from Ipopt's restoration phase
   linear_solver: mumps
   objective_scale: 100.0     # Ipopt obj_scaling_factor
   mu_strategy: adaptive      # Ipopt barrier update (adaptive: fewer iterations here)

@@ -38,7 +38,7 @@ class SolveResult:
     stages: list = field(default_factory=list)
 
 
-def ipopt_options(solver_cfg, warm, max_iter):
+def ipopt_options(solver_cfg, warm, max_iter, restoration_start=False):
     opts = {
         "ipopt.tol": solver_cfg["tol"],
         "ipopt.constr_viol_tol": solver_cfg["constr_viol_tol"],
@@ -61,11 +61,15 @@ def ipopt_options(solver_cfg, warm, max_iter):
                      "ipopt.warm_start_mult_init_max": 1e20,
                      "ipopt.warm_start_bound_push": 1e-8, "ipopt.warm_start_mult_bound_push": 1e-8,
                      "ipopt.warm_start_slack_bound_push": 1e-8})
+    if restoration_start:
+        # first the feasibility problem with a proximity term to the start: the point
+        # nearest the neighbour's that meets the new speed, then the CoT
+        opts["ipopt.start_with_resto"] = "yes"
     return opts
 
 
-def _run(tr, stage, x0, solver_cfg, max_iter, lam=None):
-    opts = ipopt_options(solver_cfg, lam is not None, max_iter)
+def _run(tr, stage, x0, solver_cfg, max_iter, lam=None, restoration_start=False):
+    opts = ipopt_options(solver_cfg, lam is not None, max_iter, restoration_start)
     if stage == "torque":  # only a starting point for the CoT stage: a loose tolerance
         opts.update({"ipopt.tol": 1e-4, "ipopt.acceptable_tol": 1e-3})
     derivs = tr.derivatives(stage)  # structured exact derivatives (gallop.derivatives)
@@ -195,4 +199,13 @@ def solve_warm(tr, config, seed):
     # a seed on another grid is resampled without multipliers: a weaker start, which
     # gets the cold limit (TGE refined onto 20/10 stopped at max_iter_warm, 1000)
     limit = config["solver"]["max_iter_warm" if lam is not None else "max_iter"]
-    return _run(tr, "cot", x0, config["solver"], limit, lam)
+    result = _run(tr, "cot", x0, config["solver"], limit, lam)
+    if result.success or not config["solver"]["warm_retry_restoration"]:
+        return result
+    # Measured at 2.0 -> 2.1 m/s: RG0 stopped at 1000 iterations from the plain start
+    # and converged in 555 from a restoration start (TGG 296 against 337), but TGE's
+    # step to 1.9 took 456 against 96, so this is the fallback and not the default
+    log.info("warm start failed (%s); retrying from a restoration phase", result.status)
+    retry = _run(tr, "cot", x0, config["solver"], limit, lam, restoration_start=True)
+    retry.stages = [(f"{retry.stages[0][0]} (restoration start)", *retry.stages[0][1:])]
+    return _combine(result, retry)

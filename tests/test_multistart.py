@@ -1,9 +1,11 @@
 """Choice among cold-solve guesses (gallop.solve.solve_cold): the lowest CoT that
 converged and passed the independent check wins, and the effort of every guess is
-counted. The staged solves are replaced by recorded outcomes; the real solves are
-exercised in test_solve.py."""
+counted; a failed warm step is retried once from a restoration phase. The staged
+solves are replaced by recorded outcomes; the real solves are exercised in
+test_solve.py."""
 
 import numpy as np
+import pytest
 
 import gallop.solve as solve
 from gallop.solve import SolveResult
@@ -39,3 +41,27 @@ def test_without_an_accepted_guess_a_converged_one_is_preferred(monkeypatch):
     config = {"guess": {"stride_periods": list(outcomes), "coarse_grid": None}, "grid": {}}
     best = solve.solve_cold(None, config, accept=lambda r: False)
     assert best.cot == 0.2 and best.success
+
+
+@pytest.mark.parametrize("first_ok, retry_enabled, calls", [
+    (True, True, [False]),            # converged: no retry
+    (False, True, [False, True]),     # failed: once more from the restoration phase
+    (False, False, [False]),          # retry switched off in the config
+])
+def test_failed_warm_step_is_retried_from_restoration(monkeypatch, first_ok, retry_enabled, calls):
+    seen = []
+
+    def run(tr, stage, x0, solver_cfg, max_iter, lam=None, restoration_start=False):
+        seen.append(restoration_start)
+        ok = first_ok or restoration_start
+        return _result(ok, "Solve_Succeeded" if ok else "Maximum_Iterations_Exceeded", 0.2, 100)
+
+    monkeypatch.setattr(solve, "_run", run)
+    monkeypatch.setattr(solve, "warm_start_vector", lambda tr, seed: (np.zeros(1), (np.zeros(1),) * 2))
+    config = {"solver": {"max_iter_warm": 100, "max_iter": 300, "warm_retry_restoration": retry_enabled}}
+    result = solve.solve_warm(None, config, seed={})
+    assert seen == calls
+    assert result.success == (first_ok or retry_enabled)
+    assert result.iterations == 100 * len(calls)
+    if len(calls) == 2:
+        assert [s[0] for s in result.stages] == ["cot", "cot (restoration start)"]

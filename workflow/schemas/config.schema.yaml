@@ -126,7 +126,7 @@ properties:
   solver:
     type: object
     additionalProperties: false
-    required: [tol, constr_viol_tol, max_iter, max_iter_warm, max_iter_coarse, linear_solver, objective_scale, mu_strategy,
+    required: [tol, constr_viol_tol, max_iter, max_iter_warm, max_iter_coarse, warm_retry_restoration, linear_solver, objective_scale, mu_strategy,
                print_level, compile, cache_dir]
     properties:
       tol: {$ref: "#/definitions/pos"}
@@ -134,6 +134,7 @@ properties:
       max_iter: {type: integer, minimum: 1}
       max_iter_warm: {type: integer, minimum: 1}
       max_iter_coarse: {type: integer, minimum: 1, description: "CoT stage on guess.coarse_grid"}
+      warm_retry_restoration: {type: boolean, description: "retry a failed warm step from Ipopt's restoration phase"}
       linear_solver: {type: string, enum: [mumps]}
       objective_scale: {$ref: "#/definitions/pos", description: "Ipopt obj_scaling_factor"}
       mu_strategy: {type: string, enum: [monotone, adaptive]}
