@@ -5,7 +5,8 @@ in the form of `objective.power_abs`, plus a small torque regulariser), first on
 `guess.coarse_grid` and then on the study's grid; each guessed stride period in
 `guess.stride_periods` is tried and the lowest-CoT verified result kept.
 Warm: the CoT stage from a stored neighbour (primal and multipliers when the grids
-match, resampled per domain otherwise).
+match, resampled per domain otherwise); a failed warm step is retried once from
+Ipopt's restoration phase (`solver.warm_retry_restoration`).
 
 Public names: SolveResult, ipopt_options, solve_cold, solve_warm, warm_start_vector.
 """
