@@ -40,15 +40,28 @@ def cot_table(paths):
     return table.sort_values(["gait", "speed"]).reset_index(drop=True)
 
 
-def feasible_ranges(table):
-    """Per gait: converged points, slowest and fastest converged speed (m/s)."""
+def feasible_ranges(table, verified=None):
+    """Per gait: converged points, slowest and fastest converged speed (m/s).
+
+    With `verified` (a verify_table), also the points that converged *and* pass every
+    check, and their speed range: Ipopt converges at some speeds to a point that
+    `verify` classifies as another gait (RGG below 0.9 m/s: lags of TGE-FL).
+    """
     ok = table[table.success]
     out = table.groupby("gait").size().rename("attempted").to_frame()
     out["converged"] = ok.groupby("gait").size()
     out["min_speed"] = ok.groupby("gait").speed.min()
     out["max_speed"] = ok.groupby("gait").speed.max()
     out["min_cot"] = ok.groupby("gait").cot.min()
-    return out.fillna({"converged": 0}).reset_index()
+    counts = {"converged": 0}
+    if verified is not None:
+        passed = verified[verified.passed][["gait", "speed"]].assign(speed=lambda f: f.speed.round(2))
+        good = ok.merge(passed, on=["gait", "speed"])
+        out["verified"] = good.groupby("gait").size()
+        out["min_speed_verified"] = good.groupby("gait").speed.min()
+        out["max_speed_verified"] = good.groupby("gait").speed.max()
+        counts["verified"] = 0
+    return out.fillna(counts).reset_index()
 
 
 def benchmark_table(paths):
@@ -112,9 +125,10 @@ def write_tables(solutions, outdir, benchmarks=(), verify=(), validation=()):
     wide = table.assign(cot=np.where(table.success, table.cot, np.nan)).pivot(
         index="speed", columns="gait", values="cot").reset_index()
     _write_csv(wide, outdir / "cot_wide.csv")
-    _write_csv(feasible_ranges(table), outdir / "feasible_range.csv")
+    checks = verify_table(verify)
+    _write_csv(feasible_ranges(table, checks if verify else None), outdir / "feasible_range.csv")
     _write_csv(benchmark_table(benchmarks), outdir / "benchmarks.csv")
-    _write_csv(verify_table(verify), outdir / "verify.csv")
+    _write_csv(checks, outdir / "verify.csv")
     _write_csv(validation_table(validation), outdir / "validation.csv")
     log.info("wrote tables of %d solutions to %s", len(table), outdir)
     return table
