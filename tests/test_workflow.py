@@ -69,12 +69,21 @@ def test_killed_run_resumes(tmp_path):
     proc = subprocess.Popen(cmd, cwd=tmp_path, start_new_session=True,
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     solutions = tmp_path / "results" / "solutions"
+    reports = tmp_path / "results" / "verify"
+
+    def finished():
+        # a solve whose verify job has started is one Snakemake recorded as complete; a
+        # file renamed into place a moment before the kill may still count as incomplete
+        # (its job's bookkeeping was cut), and then it is rightly solved again
+        return [solutions / r.parent.name / (r.name.split(".txt")[0] + ".h5")
+                for r in reports.rglob("*.txt*")]
+
     deadline = time.time() + 900
-    while time.time() < deadline and len(list(solutions.rglob("*.h5"))) < 2:
+    while time.time() < deadline and (len(list(solutions.rglob("*.h5"))) < 2 or not finished()):
         time.sleep(2)
     os.killpg(proc.pid, signal.SIGKILL)
     proc.wait()
-    done_before = {p: p.stat().st_mtime for p in solutions.rglob("*.h5")}
+    done_before = {p: p.stat().st_mtime for p in finished()}
     assert done_before, "no solve finished before the kill"
     snakemake("--unlock", "--cores", "1", "--configfile", "config/test.yaml", cwd=tmp_path)
     proc = snakemake("--cores", "2", "--configfile", "config/test.yaml", "--rerun-incomplete",
