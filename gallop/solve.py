@@ -52,6 +52,9 @@ def ipopt_options(solver_cfg, warm, max_iter, restoration_start=False):
         "ipopt.obj_scaling_factor": solver_cfg["objective_scale"],
         "ipopt.mumps_mem_percent": 200,
         "ipopt.mu_strategy": solver_cfg["mu_strategy"],
+        # the filter cut warm steps' Newton steps to 0.3-1% for hundreds of iterations;
+        # the Chen-Goldfarb penalty line search takes them (README, Measured)
+        "ipopt.line_search_method": solver_cfg["line_search"],
         "print_time": False,
     }
     if warm:
@@ -64,8 +67,9 @@ def ipopt_options(solver_cfg, warm, max_iter, restoration_start=False):
                      "ipopt.warm_start_slack_bound_push": 1e-8})
     if restoration_start:
         # first the feasibility problem with a proximity term to the start: the point
-        # nearest the neighbour's that meets the new speed, then the CoT
-        opts["ipopt.start_with_resto"] = "yes"
+        # nearest the neighbour's that meets the new speed, then the CoT; Ipopt's
+        # restoration phase exists only in its filter line search
+        opts.update({"ipopt.start_with_resto": "yes", "ipopt.line_search_method": "filter"})
     return opts
 
 

@@ -65,3 +65,21 @@ def test_failed_warm_step_is_retried_from_restoration(monkeypatch, first_ok, ret
     assert result.iterations == 100 * len(calls)
     if len(calls) == 2:
         assert [s[0] for s in result.stages] == ["cot", "cot (restoration start)"]
+
+
+@pytest.mark.parametrize("line_search", ["filter", "cg-penalty"])
+def test_restoration_start_runs_in_ipopt_with_either_line_search(line_search):
+    # Ipopt's restoration phase exists only in its filter line search: with the
+    # penalty line search a restoration start ends in an exception, not a solve
+    import casadi as ca
+
+    from gallop.config import load_config
+
+    solver_cfg = dict(load_config(None)["solver"], line_search=line_search)
+    opts = solve.ipopt_options(solver_cfg, warm=False, max_iter=50, restoration_start=True)
+    x = ca.SX.sym("x", 2)
+    nlp = ca.nlpsol("circle", "ipopt", {"x": x, "f": (x[0] - 1) ** 2 + x[1] ** 2,
+                                        "g": x[0] ** 2 + x[1] ** 2 - 1}, opts)
+    sol = nlp(x0=[3.0, 3.0], lbg=0.0, ubg=0.0)
+    assert nlp.stats()["return_status"] == "Solve_Succeeded"
+    assert np.allclose(np.array(sol["x"]).ravel(), [1.0, 0.0], atol=1e-6)
