@@ -77,7 +77,8 @@ solver:
   linear_solver: mumps
   objective_scale: 100.0     # Ipopt obj_scaling_factor
   mu_strategy: adaptive      # Ipopt barrier update (adaptive: fewer iterations here)
-  line_search: cg-penalty    # Ipopt line_search_method: warm steps 1.6 times fewer iterations than filter
+  line_search_cold: filter        # Ipopt line_search_method from a guess
+  line_search_warm: cg-penalty    # from a neighbour's solution: half the filter's iterations
   print_level: 0
   compile: true              # compile the NLP's functions with gcc (cached on disk)
   cache_dir: .gallop-cache

@@ -75,7 +75,7 @@ def test_restoration_start_runs_in_ipopt_with_either_line_search(line_search):
 
     from gallop.config import load_config
 
-    solver_cfg = dict(load_config(None)["solver"], line_search=line_search)
+    solver_cfg = dict(load_config(None)["solver"], line_search_cold=line_search)
     opts = solve.ipopt_options(solver_cfg, warm=False, max_iter=50, restoration_start=True)
     x = ca.SX.sym("x", 2)
     nlp = ca.nlpsol("circle", "ipopt", {"x": x, "f": (x[0] - 1) ** 2 + x[1] ** 2,
@@ -83,3 +83,11 @@ def test_restoration_start_runs_in_ipopt_with_either_line_search(line_search):
     sol = nlp(x0=[3.0, 3.0], lbg=0.0, ubg=0.0)
     assert nlp.stats()["return_status"] == "Solve_Succeeded"
     assert np.allclose(np.array(sol["x"]).ravel(), [1.0, 0.0], atol=1e-6)
+
+
+def test_warm_and_cold_solves_take_their_own_line_search():
+    from gallop.config import load_config
+
+    solver_cfg = dict(load_config(None)["solver"], line_search_cold="filter", line_search_warm="cg-penalty")
+    assert solve.ipopt_options(solver_cfg, False, 10)["ipopt.line_search_method"] == "filter"
+    assert solve.ipopt_options(solver_cfg, True, 10)["ipopt.line_search_method"] == "cg-penalty"

@@ -126,7 +126,7 @@ properties:
   solver:
     type: object
     additionalProperties: false
-    required: [tol, constr_viol_tol, max_iter, max_iter_warm, max_iter_coarse, warm_retry_restoration, linear_solver, objective_scale, mu_strategy, line_search,
+    required: [tol, constr_viol_tol, max_iter, max_iter_warm, max_iter_coarse, warm_retry_restoration, linear_solver, objective_scale, mu_strategy, line_search_cold, line_search_warm,
                print_level, compile, cache_dir]
     properties:
       tol: {$ref: "#/definitions/pos"}
@@ -138,7 +138,8 @@ properties:
       linear_solver: {type: string, enum: [mumps]}
       objective_scale: {$ref: "#/definitions/pos", description: "Ipopt obj_scaling_factor"}
       mu_strategy: {type: string, enum: [monotone, adaptive]}
-      line_search: {type: string, enum: [filter, cg-penalty], description: "Ipopt line_search_method"}
+      line_search_cold: {type: string, enum: [filter, cg-penalty], description: "Ipopt line_search_method from a guess"}
+      line_search_warm: {type: string, enum: [filter, cg-penalty], description: "Ipopt line_search_method from a neighbour (with multipliers)"}
       print_level: {type: integer, minimum: 0, maximum: 12}
       compile: {type: boolean}
       cache_dir: {type: string}
