@@ -46,6 +46,7 @@ bounds:
   touchdown_velocity_xy: [-1.0, 1.0]   # m/s, landing foot velocity just before touchdown
   touchdown_velocity_z: [-1.0, 0.0]    # m/s
   speed_tolerance: 0.01      # m/s, |average forward speed - target|
+  lag_margin: 0.02           # stride fractions: each pair's touchdown lag <= 0.5 - this
 
 grid:
   intervals_single: 10       # Hermite-Simpson intervals in single-stance domains

@@ -10,7 +10,7 @@ H1, H2 = RR, RL (transverse) or RL, RR (rotary), the 8 domains are
 FL-first gaits swap left and right. Event i ends domain i (the last one closes the
 stride into domain 0).
 
-Public names: GAIT_IDS, FR_FIRST_IDS, Gait, Event, get_gait, mirror_foot.
+Public names: GAIT_IDS, FR_FIRST_IDS, Gait, Event, get_gait, mirror_foot, touchdown_lags.
 """
 
 from dataclasses import dataclass
@@ -102,3 +102,25 @@ def get_gait(gait_id):
         return _REGISTRY[gait_id]
     except (KeyError, TypeError):
         raise GaitError(f"unknown gait id '{gait_id}'; valid ids: {' '.join(GAIT_IDS)}") from None
+
+
+def touchdown_lags(gait, durations):
+    """Touchdown lags (s) in the fore and the hind pair, and the stride period (s).
+
+    Each lag runs forward in time from the pair's first foot (the lead fore foot, H1)
+    to the other. The lags keep the sign of the gait's class (gallop.metrics) only
+    while each is under half a stride. `durations` (8,) may be symbolic (CasADi).
+    """
+    ends, total = [], 0
+    for duration in durations:
+        total = total + duration
+        ends.append(total)
+    touchdown = {ev.foot: e for e, ev in enumerate(gait.events) if ev.kind == "touchdown"}
+    lead = gait.lead
+    h1 = {("T", "FR"): "RR", ("T", "FL"): "RL", ("R", "FR"): "RL", ("R", "FL"): "RR"}[(gait.style, lead)]
+    out = []
+    for first in (lead, h1):
+        e0, e1 = touchdown[first], touchdown[_SWAP[first]]
+        lag = ends[e1] - ends[e0]
+        out.append(lag + total if e1 < e0 else lag)
+    return out[0], out[1], total

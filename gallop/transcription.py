@@ -15,6 +15,10 @@ optimiser accumulate foot velocity between nodes (measured: 0.4 m/s, 2 cm of sli
 a coarse grid, and a CoT half the true one). What remains is the position drift of
 the velocity-level form, which `verify` measures at every stored node.
 
+Footfall order: the domain sequence fixes which foot of each pair lands first; each
+pair's touchdown lag is also held under half a stride (`bounds.lag_margin`), the
+condition for the lags to classify as the gait claimed (gallop.gaits.touchdown_lags).
+
 The CoT objective integrates |u_j qdot_j| with the trapezoidal rule on the nodes and on
 points between them (gallop.quadrature: the transcription's interpolation of rates and
 torques), so the stored nodes alone reproduce the optimiser's value. |p| is either
@@ -31,6 +35,7 @@ import casadi as ca
 import numpy as np
 
 from gallop.compiled import NODE_OUT
+from gallop.gaits import touchdown_lags
 from gallop.quadrature import hermite_basis, interval_weights, quadratic_basis, sample_fractions
 from gallop.robot import FEET
 
@@ -118,6 +123,7 @@ class Transcription:
         self._collocation()
         self._events()
         self._stride()
+        self._footfall_lags()
         self.objectives = self._objectives()
         self.lbg, self.ubg = np.concatenate(self.con.lb), np.concatenate(self.con.ub)
         self.g_split = ca.vertcat(*self.con.g)
@@ -374,6 +380,21 @@ class Transcription:
         self.con.add("average_speed", ca.vertcat(x_end - (self.speed - tol) * period,
                                                  x_end - (self.speed + tol) * period),
                      [0.0, -np.inf], [np.inf, 0.0])
+
+    def _footfall_lags(self):
+        """Each pair's touchdown lag under half a stride (gallop.gaits.touchdown_lags):
+        the domain order alone fixes which foot of a pair lands first, not that the
+        other lands less than half a stride later, which the gait's class needs.
+
+        Measured without it: RGG at 0.5 to 0.8 m/s stretched its fore lag past half a
+        stride (stride 0.95 s, 0.42 s gathered flight at 0.6 m/s), a timing that
+        classifies as TGE-FL. Linear in the domain durations.
+        """
+        margin = self.config["bounds"]["lag_margin"]
+        durations = [self.domain(d)["T"] for d in range(self.gait.n_domains)]
+        fore, hind, period = touchdown_lags(self.gait, durations)
+        self.con.add("footfall_lags", ca.vertcat(fore, hind) - (0.5 - margin) * period,
+                     -np.inf, 0.0)
 
     # -- objectives -----------------------------------------------------------------
     def period(self, x=None):

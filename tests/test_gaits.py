@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from gallop.errors import GaitError
-from gallop.gaits import FR_FIRST_IDS, GAIT_IDS, get_gait
+from gallop.gaits import FR_FIRST_IDS, GAIT_IDS, get_gait, touchdown_lags
 from gallop.guess import guess_durations
 from gallop.metrics import (classify_footfall, classify_sequence, footfall_from_contacts,
                             footfall_from_events, lags)
@@ -83,3 +83,21 @@ def test_unknown_gait_id_names_the_valid_ones():
 
 def test_fr_first_ids():
     assert set(FR_FIRST_IDS) == {g for g in GAIT_IDS if not g.endswith("-FL")}
+
+
+@pytest.mark.parametrize("gid", GAIT_IDS)
+def test_lags_under_half_a_stride_are_exactly_the_claimed_class(gid):
+    # the NLP constrains touchdown_lags (transcription: footfall_lags); the classifier
+    # must agree with it both ways, on timings inside and outside the class
+    gait = get_gait(gid)
+    rng = np.random.default_rng(1)
+    seen = set()
+    for _ in range(400):
+        durations = rng.uniform(0.03, 0.3, 8)
+        durations[rng.integers(8)] *= rng.choice([1.0, 10.0])  # one long domain: lags can pass T/2
+        fore, hind, period = touchdown_lags(gait, durations)
+        assert period == pytest.approx(durations.sum())
+        inside = fore < period / 2 and hind < period / 2
+        assert (classify_footfall(footfall_from_events(gait, durations)) == gid) == inside
+        seen.add(inside)
+    assert seen == {True, False}

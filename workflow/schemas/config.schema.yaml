@@ -70,7 +70,7 @@ properties:
     additionalProperties: false
     required: [base_y, base_z, base_angle_deg, hip_deg, thigh_deg, calf_deg, base_speed,
                acceleration, domain_duration, friction, clearance_stance, clearance_flight,
-               touchdown_velocity_xy, touchdown_velocity_z, speed_tolerance]
+               touchdown_velocity_xy, touchdown_velocity_z, speed_tolerance, lag_margin]
     properties:
       base_y: {$ref: "#/definitions/pos", description: "m"}
       base_z: {$ref: "#/definitions/range", description: "m"}
@@ -87,6 +87,7 @@ properties:
       touchdown_velocity_xy: {$ref: "#/definitions/range", description: "m/s"}
       touchdown_velocity_z: {$ref: "#/definitions/range", description: "m/s"}
       speed_tolerance: {$ref: "#/definitions/pos", description: "m/s"}
+      lag_margin: {type: number, minimum: 0, maximum: 0.5, description: "stride fractions: touchdown lag within a pair <= 0.5 - lag_margin"}
   grid:
     type: object
     additionalProperties: false
