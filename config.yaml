@@ -109,6 +109,7 @@ simulation:                  # MuJoCo validation (gallop/simulate.py)
   contact_solref: [0.02, 1.0]  # MuJoCo contact time constant (s) and damping ratio
   kp: 1600.0                 # 1/s^2, PD feedback on the reference accelerations (of 200, 400, 1600: most strides survived)
   kd: 80.0                   # 1/s
+  w_base: 10.0               # weight of the base's accelerations against a joint's (1, 3, 10, 30: 10 kept most strides)
   w_contact: 100.0           # weight of the stance feet's acceleration
   w_force: 10.0              # weight of the force tracking, forces in m g units
   w_torque: 1.0              # weight of the torque tracking, torques in torque-limit units

@@ -11,12 +11,13 @@ the current time modulo the stride period, from the stored nodes by linear
 interpolation; then one QP (OSQP) over joint-space accelerations, torques and the
 planned stance feet's forces,
 
-    min  |qdd - qdd_des|^2 + w_c sum_stance |J_i qdd + dJ_i v|^2
+    min  |qdd - qdd_des|_W^2 + w_c sum_stance |J_i qdd + dJ_i v|^2
          + w_f |f - f_ref|^2 / (m g)^2 + w_u |u - u_ref|^2 / tau_max^2
     s.t. M qdd + h = S^T u + J_c^T f,  f_z >= 0, friction pyramid, |u| <= tau_max,
 
-with qdd_des = a_ref + Kp (q_ref - q) + Kd (v_ref - v). The torques go to MuJoCo's
-motors. Falls: base below `fall_height` or |roll|, |pitch| over `fall_angle_deg`.
+with qdd_des = a_ref + Kp (q_ref - q) + Kd (v_ref - v) and W = diag(w_base (6 times),
+1 (12 times)). The torques go to MuJoCo's motors. Falls: base below `fall_height` or
+|roll|, |pitch| over `fall_angle_deg`.
 
 Public names: mjcf, to_euler_state, to_mujoco_state, Reference, simulate.
 """
@@ -189,8 +190,11 @@ class TrackingQP:
         # cost 1/2 x'Px + p'x
         P = np.zeros((n, n))
         p = np.zeros(n)
-        P[:18, :18] += np.eye(18)
-        p[:18] -= qdd_des
+        # the base's six accelerations weigh w_base against each joint's: the forces of
+        # the short stances are all there is to correct the trunk before the next flight
+        w_q = np.concatenate([np.full(6, c["w_base"]), np.ones(12)])
+        P[:18, :18] += np.diag(w_q)
+        p[:18] -= w_q * qdd_des
         for k, (Jk, ak) in enumerate(zip(J, dJv)):
             P[:18, :18] += c["w_contact"] * Jk.T @ Jk
             p[:18] += c["w_contact"] * Jk.T @ ak

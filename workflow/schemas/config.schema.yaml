@@ -171,7 +171,7 @@ properties:
     description: MuJoCo validation under the QP tracking controller
     type: object
     additionalProperties: false
-    required: [speeds, strides, timestep, control_period, contact_solref, kp, kd, w_contact, w_force, w_torque,
+    required: [speeds, strides, timestep, control_period, contact_solref, kp, kd, w_base, w_contact, w_force, w_torque,
                fall_height, fall_angle_deg]
     properties:
       speeds: {type: array, items: {$ref: "#/definitions/pos"}, description: "m/s"}
@@ -182,6 +182,7 @@ properties:
                        description: "MuJoCo solref: time constant (s), damping ratio"}
       kp: {type: number, minimum: 0, description: "1/s^2"}
       kd: {type: number, minimum: 0, description: "1/s"}
+      w_base: {type: number, minimum: 0, description: "QP weight of the base's accelerations, a joint's = 1"}
       w_contact: {type: number, minimum: 0}
       w_force: {type: number, minimum: 0}
       w_torque: {type: number, minimum: 0}
