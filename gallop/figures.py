@@ -58,6 +58,9 @@ def plot_torso(solutions, speed):
         axes[-1, col].set_xlabel("stride phase (-)")
         if axes[0, col].get_legend_handles_labels()[0]:
             axes[0, col].legend(fontsize=8)
+        else:  # an empty panel says why, rather than look like a plotting fault
+            axes[0, col].text(0.5, 0.5, "no converged solution", ha="center", va="center",
+                              transform=axes[0, col].transAxes, fontsize=9)
     return fig
 
 
@@ -117,10 +120,10 @@ def write_figures(table_path, solution_paths, outdir, config):
     def load(gait, speed):  # noqa: E306
         return read_solution(by_name[(gait, f"v{speed:.2f}.h5")])
     _save(plot_cot(table), outdir, "cot_vs_speed")
-    torso_speed = config.get("validation", {}).get("torso_speed", 5.0)
+    torso_speed = config["validation"]["torso_speed"]
     torso = {g: load(g, r.speed) for g, r in _nearest(table, torso_speed).items()}
     _save(plot_torso(torso, torso_speed), outdir, "torso_motion")
-    diag_speed = config.get("validation", {}).get("diagram_speed", 2.0)
+    diag_speed = config["validation"]["diagram_speed"]
     rows = _nearest(table, diag_speed)
     fig, axes = plt.subplots(max(len(rows), 1), 1, figsize=(6, 1.8 * max(len(rows), 1)), squeeze=False)
     for ax, (g, r) in zip(axes[:, 0], rows.items()):
