@@ -79,7 +79,7 @@ solver:
   objective_scale: 100.0     # Ipopt obj_scaling_factor
   mu_strategy: adaptive      # Ipopt barrier update (adaptive: fewer iterations here)
   line_search_cold: filter        # Ipopt line_search_method from a guess
-  line_search_warm: cg-penalty    # from a neighbour's solution: half the filter's iterations
+  line_search_warm: cg-penalty    # from a neighbour's solution: 25 to 50% fewer iterations than the filter
   print_level: 0
   compile: true              # compile the NLP's functions with gcc (cached on disk)
   cache_dir: .gallop-cache
