@@ -44,8 +44,8 @@ def feasible_ranges(table, verified=None):
     """Per gait: converged points, slowest and fastest converged speed (m/s).
 
     With `verified` (a verify_table), also the points that converged *and* pass every
-    check, and their speed range: Ipopt converges at some speeds to a point that
-    `verify` classifies as another gait (RGG below 0.9 m/s: lags of TGE-FL).
+    check, and their speed range: a converged point can still fail a check (a
+    recorded failure, e.g. the gait class).
     """
     ok = table[table.success]
     out = table.groupby("gait").size().rename("attempted").to_frame()

@@ -47,6 +47,7 @@ class Gait:
     style : 'T' or 'R'
     flights : 'G0', 'GG', 'GE' or 'G2'
     lead : 'FR' or 'FL'
+    hind_lead : the hind foot landing first (H1 of the module docstring)
     stances : tuple of 8 frozensets, the feet in contact in each domain
     events : tuple of 8 Event, event i ends domain i
     """
@@ -55,6 +56,7 @@ class Gait:
     style: str
     flights: str
     lead: str
+    hind_lead: str
     stances: tuple
     events: tuple
 
@@ -89,8 +91,9 @@ def _build(gait_id):
     lead = "FL" if gait_id.endswith("-FL") else "FR"
     if lead == "FL":
         stances = [frozenset(mirror_foot(f) for f in s) for s in stances]
+        h1 = mirror_foot(h1)
     stances = tuple(stances)
-    return Gait(gait_id, style, flights, lead, stances, _events(stances))
+    return Gait(gait_id, style, flights, lead, h1, stances, _events(stances))
 
 
 _REGISTRY = {g: _build(g) for g in GAIT_IDS}
@@ -116,10 +119,8 @@ def touchdown_lags(gait, durations):
         total = total + duration
         ends.append(total)
     touchdown = {ev.foot: e for e, ev in enumerate(gait.events) if ev.kind == "touchdown"}
-    lead = gait.lead
-    h1 = {("T", "FR"): "RR", ("T", "FL"): "RL", ("R", "FR"): "RL", ("R", "FL"): "RR"}[(gait.style, lead)]
     out = []
-    for first in (lead, h1):
+    for first in (gait.lead, gait.hind_lead):
         e0, e1 = touchdown[first], touchdown[_SWAP[first]]
         lag = ends[e1] - ends[e0]
         out.append(lag + total if e1 < e0 else lag)
