@@ -29,7 +29,7 @@ log = logging.getLogger("gallop")
 def _provenance(config, extra=None):
     from importlib import metadata
 
-    from gallop.config import REPO_ROOT, config_hash
+    from gallop.config import REPO_ROOT, config_hash, solve_sections
 
     versions = {}
     for dist in ("casadi", "pin", "numpy", "h5py", "gallop"):
@@ -43,7 +43,7 @@ def _provenance(config, extra=None):
     except (OSError, subprocess.CalledProcessError):
         commit = "unknown"
     prov = dict(versions=versions, git_commit=commit, config_hash=config_hash(config),
-                config=config, mirrored=False)
+                config=solve_sections(config), mirrored=False)
     prov.update(extra or {})
     return prov
 

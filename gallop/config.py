@@ -1,7 +1,7 @@
 """Loading and checking the study configuration.
 
-Public names: REPO_ROOT, DEFAULT_CONFIG, SCHEMA_PATH, load_config, validate_config,
-merge, config_hash, speed_grid.
+Public names: REPO_ROOT, DEFAULT_CONFIG, SCHEMA_PATH, SOLVE_SECTIONS, load_config,
+validate_config, merge, config_hash, speed_grid, solve_sections, write_config.
 """
 
 import copy
@@ -16,6 +16,10 @@ from gallop.errors import ConfigError
 REPO_ROOT = Path(__file__).resolve().parents[1]
 DEFAULT_CONFIG = REPO_ROOT / "config.yaml"
 SCHEMA_PATH = REPO_ROOT / "workflow" / "schemas" / "config.schema.yaml"
+
+# what `gallop solve` reads: the sections a solution depends on (speeds: the search range
+# only, so that widening the sweep keeps its solved speeds)
+SOLVE_SECTIONS = ("model", "bounds", "grid", "objective", "guess", "solver", "verify")
 
 
 def merge(base, override):
@@ -93,11 +97,22 @@ def speed_grid(speeds):
     return [round(speeds["start"] + i * speeds["step"], 2) for i in range(n)]
 
 
+def solve_sections(config):
+    """The part of `config` a solution depends on (SOLVE_SECTIONS, the speed search range).
+
+    Merged over the repository's config.yaml it gives back `config`'s solve. A run's
+    solve jobs read only this, so editing another section (simulation, figure speeds,
+    the sweep's start and stop) re-solves nothing.
+    """
+    sp = config["speeds"]
+    out = {"speeds": {"search_min": sp["search_min"], "search_max": sp["search_max"]}}
+    return dict(out, **{k: copy.deepcopy(config[k]) for k in SOLVE_SECTIONS})
+
 
 def write_config(config, path):
-    """Write a validated config as YAML, atomically."""
+    """Write `config` as YAML, atomically, once it validates merged over the default."""
     from gallop.storage import atomic_path
 
-    validate_config(config)
+    validate_config(merge(_read_yaml(DEFAULT_CONFIG), config))
     with atomic_path(path) as tmp:
         Path(tmp).write_text(yaml.safe_dump(dict(config), sort_keys=False))

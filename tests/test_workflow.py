@@ -61,6 +61,23 @@ def _copy_repo(dst):
         (shutil.copytree if src.is_dir() else shutil.copy)(src, dst / name)
 
 
+
+def test_solves_depend_only_on_their_sections(tmp_path):
+    """Editing the simulation or the sweep's range leaves the solves' config alone."""
+    _copy_repo(tmp_path)
+    base = ("--cores", "1", "--configfile", "config/test.yaml")
+    assert snakemake("results/config.yaml", *base, cwd=tmp_path).returncode == 0
+    other = tmp_path / "other.yaml"
+    other.write_text("simulation: {strides: 3}\nvalidation: {torso_speed: 3.0}\n"
+                     "speeds: {start: 1.5, stop: 2.5, step: 0.1, seed: 2.0, search_min: 0.1, "
+                     "search_max: 8.0}\n")
+    grid = tmp_path / "grid.yaml"
+    grid.write_text("grid: {intervals_single: 4, intervals_other: 2}\n")
+    proc = snakemake("results/config.yaml", "-n", *base, str(other), cwd=tmp_path)
+    assert proc.returncode == 0 and _job_count(proc.stdout, "solve_config") == 0, proc.stdout
+    proc = snakemake("results/config.yaml", "-n", *base, str(grid), cwd=tmp_path)
+    assert proc.returncode == 0 and _job_count(proc.stdout, "solve_config") == 1, proc.stdout
+
 @pytest.mark.slow
 def test_killed_run_resumes(tmp_path):
     """SIGKILL the test-config run mid-sweep; --rerun-incomplete finishes it cleanly."""

@@ -3,7 +3,7 @@ from pathlib import Path
 
 from snakemake.utils import validate
 
-from gallop.config import speed_grid, validate_config
+from gallop.config import solve_sections, speed_grid, validate_config
 
 validate(config, "../schemas/config.schema.yaml")
 validate_config(config)  # cross-key rules (seed inside the sweep, ordered bounds)
@@ -50,13 +50,29 @@ def all_benchmarks():
 
 
 rule resolved_config:
-    """The merged configuration of this run, read by every `gallop` call."""
+    """The merged configuration of this run, read by the simulation and figures."""
     output:
-        "results/config.yaml",
+        "results/config-full.yaml",
     params:
         config=config,
     log:
         "logs/resolved_config.log",
+    run:
+        from gallop.config import write_config
+
+        write_config(params.config, output[0])
+
+
+rule solve_config:
+    """The sections of the merged configuration a solution depends on, read by the
+    solves: an edit elsewhere (simulation, figure speeds, the sweep's range) re-solves
+    nothing (gallop.config.solve_sections)."""
+    output:
+        "results/config.yaml",
+    params:
+        config=solve_sections(config),
+    log:
+        "logs/solve_config.log",
     run:
         from gallop.config import write_config
 

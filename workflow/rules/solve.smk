@@ -4,7 +4,7 @@
 rule solve:
     input:
         unpack(previous_speed_solution),
-        config=rules.resolved_config.output,
+        config=rules.solve_config.output,
     output:
         solution="results/solutions/{gait}/v{speed}.h5",
     params:
