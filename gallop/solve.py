@@ -127,29 +127,53 @@ def _cold_stages(tr, config, period, cot_max_iter=None):
                                 cot_max_iter or config["solver"]["max_iter"]))
 
 
-def _coarse_first(tr, config, period):
-    """Grid continuation: solve on `guess.coarse_grid`, then refine onto tr's grid.
+def _coarse_config(config):
+    return dict(config, grid=config["guess"]["coarse_grid"],
+                objective=dict(config["objective"], power_abs=config["guess"]["coarse_power_abs"]))
 
+
+def _coarse_stage(tr, config, period):
+    """The guess of `period` solved on `guess.coarse_grid` (torque then CoT stage).
+
+    Its optimum is only a start: past max_iter_coarse it is refined as it stands.
     Measured: RG2 at 2 m/s on the default grid did not converge cold within 40 min,
     but did in 985 iterations (375 s) from its 3/2-grid solution (119 s).
     """
     from gallop.transcription import build_nlp
 
-    coarse_cfg = dict(config, grid=config["guess"]["coarse_grid"],
-                      objective=dict(config["objective"], power_abs=config["guess"]["coarse_power_abs"]))
+    coarse_cfg = _coarse_config(config)
     coarse = build_nlp(tr.robot, tr.funcs, tr.gait, tr.speed, coarse_cfg)
-    # the coarse optimum is only a start: past max_iter_coarse it is refined as it stands
-    first = _cold_stages(coarse, coarse_cfg, period, config["solver"]["max_iter_coarse"])
-    x0, _ = warm_start_vector(tr, coarse.unpack(first.x))
-    return _combine(first, _run(tr, "cot", x0, config["solver"], config["solver"]["max_iter"]))
+    result = _cold_stages(coarse, coarse_cfg, period, config["solver"]["max_iter_coarse"])
+    result.x = warm_start_vector(tr, coarse.unpack(result.x))[0]  # resampled onto tr's grid
+    return result
+
+
+def _refine(tr, config, coarse_result):
+    fine = _run(tr, "cot", coarse_result.x, config["solver"], config["solver"]["max_iter"])
+    fine.stages = [("refine", *fine.stages[0][1:])]
+    return _combine(coarse_result, fine)
+
+
+def _rank(result, ok):
+    # verified before merely converged before failed, then the lowest CoT
+    return (not ok, not result.success, result.cot)
+
+
+def _label(stages, period, note):
+    return [(f"{name} (period {period:g} s{note})", *rest) for name, *rest in stages]
 
 
 def solve_cold(tr, config, accept=None):
-    """Cold solve of a transcription from generated guesses.
+    """Cold solve of a transcription from generated guesses, one per stride period.
 
-    When `guess.coarse_grid` is set and differs from the grid, each guess is solved
-    on that grid first and refined (grid continuation). The result's iterations,
-    time and stages cover every guess tried; its point is the best one.
+    Without a distinct `guess.coarse_grid` each guess is solved on tr's grid and the
+    best one kept. With one (grid continuation), each guess is solved on the coarse
+    grid, and the coarse points are refined onto tr's grid in the order of their
+    coarse CoT until one converges and is accepted: the refinement costs 2 to 9
+    times the coarse stage, and in 4 seeds of TGG and RGG that refined every guess,
+    the best coarse guess also gave the best (or within 0.3% of the best) refined CoT.
+    The result's iterations, time and stages cover everything solved; its point is
+    the best refined one.
 
     Parameters
     ----------
@@ -157,22 +181,36 @@ def solve_cold(tr, config, accept=None):
         Independent check of a converged result (e.g. verify). The lowest CoT among
         accepted results wins; without one, the lowest converged, then the lowest.
     """
+    periods = config["guess"]["stride_periods"]
     coarse = config["guess"].get("coarse_grid")
-    staged = _coarse_first if coarse and coarse != config["grid"] else _cold_stages
-    best, iterations, seconds, stages = None, 0, 0.0, []
-    # ranking: verified before merely converged before failed, then the lowest CoT
-    for period in config["guess"]["stride_periods"]:
-        result = staged(tr, config, period)
+    if coarse and coarse != config["grid"]:
+        starts = [(p, _coarse_stage(tr, config, p)) for p in periods]
+        # by CoT alone: the coarse stage usually stops at max_iter_coarse by design, and
+        # RGG's one converged coarse guess (0.234) refined to 0.224 against 0.206
+        starts.sort(key=lambda item: item[1].cot)
+        candidates = ((p, lambda r=r: _refine(tr, config, r)) for p, r in starts)
+    else:
+        starts = []
+        candidates = ((p, lambda p=p: _cold_stages(tr, config, p)) for p in periods)
+    best, iterations, seconds, stages, tried = None, 0, 0.0, [], set()
+    for period, run_guess in candidates:
+        result = run_guess()
+        tried.add(period)
         ok = result.success and (accept is None or accept(result))
         log.info("guess with stride period %.3f s: %s, CoT %.4f, %s", period, result.status,
                  result.cot, "accepted" if ok else "rejected")
         iterations += result.iterations
         seconds += result.solve_time_s
-        stages += [(f"{name} (period {period:g} s{'' if ok else ', rejected'})", *rest)
-                   for name, *rest in result.stages]
-        rank = (not ok, not result.success, result.cot)
-        if best is None or rank < best[0]:
-            best = (rank, result)
+        stages += _label(result.stages, period, "" if ok else ", rejected")
+        if best is None or _rank(result, ok) < best[0]:
+            best = (_rank(result, ok), result)
+        if ok and starts:
+            break
+    for period, result in starts:  # coarse optima left unrefined still cost their solve
+        if period not in tried:
+            iterations += result.iterations
+            seconds += result.solve_time_s
+            stages += _label(result.stages, period, ", not refined")
     best[1].iterations, best[1].solve_time_s, best[1].stages = iterations, seconds, stages
     return best[1]
 

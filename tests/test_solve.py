@@ -167,3 +167,26 @@ def test_verify_file_from_before_a_new_key(solved, tmp_path):
     assert proc.returncode == 0, proc.stdout + proc.stderr
     assert "PASS stance foot speed" in proc.stdout and "<= 0.01" in proc.stdout
     assert "PASS CoT quadrature vs stored" in proc.stdout and "CoT between nodes" in proc.stdout
+
+
+@pytest.mark.slow
+def test_grid_continuation_refines_best_coarse_point_first(tmp_path):
+    """Two guesses on a 2/1 grid, refined onto config/test.yaml's 3/2 grid in order."""
+    import yaml
+
+    study = yaml.safe_load((REPO_ROOT / "config" / "test.yaml").read_text())
+    study["guess"] = {"stride_periods": [0.30, 0.36],
+                      "coarse_grid": {"intervals_single": 2, "intervals_other": 1}}
+    cfg = tmp_path / "continuation.yaml"
+    cfg.write_text(yaml.safe_dump(study))
+    out = tmp_path / "TG2.h5"
+    proc = gallop("solve", "--gait", "TG2", "--speed", "2.0", "--config", str(cfg), "--out", str(out))
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    import json
+
+    stages = [name for name, *_ in json.loads(h5py.File(out).attrs["provenance"])["stages"]]
+    assert sum(s.startswith("cot (") for s in stages) == 2  # each guess on the coarse grid
+    refined = [s for s in stages if s.startswith("refine (")]
+    assert refined and all("rejected" in s for s in refined[:-1]) and "rejected" not in refined[-1]
+    assert len(refined) == 2 or sum("not refined" in s for s in stages) == 2  # torque, cot
+    assert gallop("verify", str(out)).returncode == 0
