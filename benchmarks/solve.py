@@ -21,11 +21,16 @@ import gallop.cli  # noqa: F401,E402  (pins BLAS to one thread before numpy load
 import numpy as np
 
 
-def _per_call(fn, n=2000):
-    start = time.perf_counter()
-    for _ in range(n):
-        fn()
-    return (time.perf_counter() - start) / n
+def _per_call(fn, n=2000, repeats=7):
+    """Seconds per call of fn: the best of `repeats` runs of n calls (as timeit does:
+    on a shared machine the other runs measure the other processes)."""
+    best = float("inf")
+    for _ in range(repeats):
+        start = time.perf_counter()
+        for _ in range(n):
+            fn()
+        best = min(best, (time.perf_counter() - start) / n)
+    return best
 
 
 def jacobian_cost(config, nodes=1000):
@@ -80,7 +85,8 @@ def _verified(path, config):
 def _measure(result, path, config):
     return {"s": round(result.solve_time_s, 1), "it": result.iterations, "status": result.status,
             "cot": result.cot, "verify": _verified(path, config),
-            "stages": [[name, status, it, round(sec, 1)] for name, status, it, sec in result.stages]}
+            "stages": [[name, status, it, round(sec, 1), round(cot, 4)]
+                       for name, status, it, sec, cot in result.stages]}
 
 
 def bench_gait(config, gid, out, refine):

@@ -26,7 +26,11 @@ log = logging.getLogger(__name__)
 
 @dataclass
 class SolveResult:
-    """What a solve returns, converged or not."""
+    """What a solve returns, converged or not.
+
+    `stages` lists every Ipopt run behind it as (name, status, iterations, seconds,
+    CoT of its end point); the solution file keeps it in its provenance.
+    """
 
     success: bool
     status: str
@@ -98,7 +102,7 @@ def _run(tr, stage, x0, solver_cfg, max_iter, lam=None, restoration_start=False)
     return SolveResult(success, stats["return_status"],
                        int(stats["iter_count"]), elapsed, x, np.array(sol["lam_x"]).ravel(),
                        np.array(sol["lam_g"]).ravel(), cot,
-                       [(stage, stats["return_status"], int(stats["iter_count"]), elapsed)])
+                       [(stage, stats["return_status"], int(stats["iter_count"]), elapsed, cot)])
 
 
 def _combine(first, second):

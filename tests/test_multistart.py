@@ -13,7 +13,7 @@ from gallop.solve import SolveResult
 
 def _result(success, status, cot, iterations):
     return SolveResult(success, status, iterations, 10.0 * iterations, np.array([cot]), np.zeros(1),
-                       np.zeros(1), cot, [("cot", status, iterations, 10.0 * iterations)])
+                       np.zeros(1), cot, [("cot", status, iterations, 10.0 * iterations, cot)])
 
 
 def test_lowest_verified_cot_wins_and_effort_is_summed(monkeypatch):
