@@ -4,11 +4,15 @@ of the dynamics Jacobian per node next to pinocchio's computeRNEADerivatives.
 
     python benchmarks/solve.py [--config FILE] [--gaits TG2 RG2 ...] [--refine] [--out DIR]
     python benchmarks/solve.py --table [--out DIR]      # the table of what has been run
+    python benchmarks/solve.py --from-sweep results/solutions --out results/benchmark-sweep
 
 Each gait's solutions go under --out/{gait}/ (default results/benchmark) with its
 measurements in benchmark.json, so gaits can be run in separate processes (one thread
 each) and a gait already measured is skipped unless --force (with --refine, only its
-refinement is added). Every file is verified.
+refinement is added). Every file is verified. With --from-sweep the cold and warm
+rows are read from a sweep's own files at 2.0, 2.1 and 1.9 m/s (the same solves, as
+the sweep ran them, two at a time on the 2 cores) instead of solved again; --refine
+then starts from the sweep's 2.0 m/s file.
 """
 
 import argparse
@@ -85,21 +89,52 @@ def _verified(path, config):
 def _measure(result, path, config):
     return {"s": round(result.solve_time_s, 1), "it": result.iterations, "status": result.status,
             "cot": result.cot, "verify": _verified(path, config),
-            "stages": [[name, status, it, round(sec, 1), round(cot, 4)]
-                       for name, status, it, sec, cot in result.stages]}
+            "stages": [[name, status, it, round(sec, 1), *[round(c, 4) for c in cot]]
+                       for name, status, it, sec, *cot in result.stages]}
+
+
+def _measure_file(path, config):
+    """The measurement of a solve already written (a sweep's file)."""
+    from gallop.storage import read_solution
+
+    attrs = read_solution(path)["attrs"]
+    stages = attrs["provenance"].get("stages", [])
+    return {"s": round(float(attrs["solve_time_s"]), 1), "it": int(attrs["iterations"]),
+            "status": str(attrs["solver_status"]), "cot": float(attrs["cot"]),
+            "verify": _verified(path, config), "file": str(path),
+            "stages": [[name, status, it, round(sec, 1), *[round(c, 4) for c in cot]]
+                       for name, status, it, sec, *cot in stages]}
+
+
+def _size(config, gid):
+    from gallop.gaits import get_gait
+    from gallop.study import build_problem
+
+    _, tr = build_problem(config, get_gait(gid), 2.0)
+    return {"gait": gid, "grid": dict(config["grid"]), "vars": tr.layout.size, "cons": int(tr.lbg.size)}
+
+
+def sweep_gait(config, gid, sweep):
+    """The benchmark row of `gid` from a sweep's files at 2.0, 2.1 and 1.9 m/s."""
+    row = _size(config, gid)
+    row["cold"] = _measure_file(sweep / gid / "v2.00.h5", config)
+    for speed in (2.1, 1.9):
+        path = sweep / gid / f"v{speed:.2f}.h5"
+        if path.exists():
+            row[f"warm{speed:.1f}"] = _measure_file(path, config)
+    return row
 
 
 def bench_gait(config, gid, out, refine):
     """Cold at 2.0 m/s, warm steps to 2.1 and 1.9, and optionally the refined grid."""
     from gallop.gaits import get_gait
     from gallop.storage import read_solution
-    from gallop.study import build_problem, solve_to_file
+    from gallop.study import solve_to_file
 
     from gallop.cli import _provenance
 
     gait = get_gait(gid)
-    _, tr = build_problem(config, gait, 2.0)
-    row = {"gait": gid, "grid": dict(config["grid"]), "vars": tr.layout.size, "cons": int(tr.lbg.size)}
+    row = _size(config, gid)
     seed = out / gid / "v2.00.h5"
     row["cold"] = _measure(solve_to_file(config, gait, 2.0, seed, provenance=_provenance(config)),
                            seed, config)
@@ -115,8 +150,9 @@ def bench_gait(config, gid, out, refine):
     return row
 
 
-def refine_gait(config, row, out):
-    """Add to `row` the warm-started solve at 2.0 m/s on a grid twice as fine."""
+def refine_gait(config, row, out, sweep=None):
+    """Add to `row` the warm-started solve at 2.0 m/s on a grid twice as fine, from the
+    2.0 m/s file under `out` (or the sweep directory `sweep`)."""
     from gallop.config import merge
     from gallop.gaits import get_gait
     from gallop.storage import read_solution
@@ -127,7 +163,7 @@ def refine_gait(config, row, out):
     if row["cold"]["status"] != "Solve_Succeeded":
         return row
     gid = row["gait"]
-    seed = out / gid / "v2.00.h5"
+    seed = (sweep or out) / gid / "v2.00.h5"
     fine_cfg = merge(config, {"grid": {k: 2 * v for k, v in config["grid"].items()}})
     path = out / gid / "v2.00-fine.h5"
     row["fine"] = _measure(solve_to_file(fine_cfg, get_gait(gid), 2.0, path, read_solution(seed), seed,
@@ -175,6 +211,8 @@ def main():
     p.add_argument("--force", action="store_true", help="re-run gaits already measured")
     p.add_argument("--table", action="store_true", help="only print the table of --out")
     p.add_argument("--out", type=Path, default=Path("results/benchmark"))
+    p.add_argument("--from-sweep", type=Path, metavar="DIR",
+                   help="read the cold and warm solves from a sweep's solutions directory")
     args = p.parse_args()
     if args.table:
         print_table(args.out)
@@ -191,9 +229,17 @@ def main():
             row = json.loads(record.read_text())
             if not args.refine or "fine" in row:
                 continue
-            row = refine_gait(config, row, args.out)  # measured earlier without --refine
+            row = refine_gait(config, row, args.out, args.from_sweep)  # measured earlier without --refine
+        elif args.from_sweep:
+            if not (args.from_sweep / gid / "v2.00.h5").exists():
+                print(f"{gid}: no 2.00 m/s file under {args.from_sweep}", flush=True)
+                continue
+            row = sweep_gait(config, gid, args.from_sweep)
+            if args.refine:
+                refine_gait(config, row, args.out, args.from_sweep)
         else:
             row = bench_gait(config, gid, args.out, args.refine)
+        record.parent.mkdir(parents=True, exist_ok=True)
         record.write_text(json.dumps(row, indent=1))
         print(json.dumps(row), flush=True)
     print_table(args.out)
