@@ -174,8 +174,9 @@ def solve_cold(tr, config, accept=None):
     best one kept. With one (grid continuation), each guess is solved on the coarse
     grid, and the coarse points are refined onto tr's grid in the order of their
     coarse CoT until one converges and is accepted: the refinement costs 2 to 9
-    times the coarse stage, and in 4 seeds of TGG and RGG that refined every guess,
-    the best coarse guess also gave the best (or within 0.3% of the best) refined CoT.
+    times the coarse stage. In 7 seeds that refined every guess (TGG, RGG twice each,
+    TGE, TG2 at 2 m/s), the best coarse point gave the best refined CoT within 0.3%
+    six times; TG2's gave 0.2353 against 0.2335 (+0.8%).
     The result's iterations, time and stages cover everything solved; its point is
     the best refined one.
 
