@@ -76,6 +76,8 @@ solver:
   max_iter_warm: 1000
   max_iter_coarse: 600       # CoT stage on guess.coarse_grid, only a start for the fine grid
   warm_retry_restoration: true   # a failed warm step is retried once from Ipopt's restoration phase
+  warm_gap_max: 0.35         # m/s: a chain's step after a failure is not attempted (recorded as
+                             # Not_Attempted) when its nearest converged speed is farther than this
   linear_solver: mumps
   objective_scale: 100.0     # Ipopt obj_scaling_factor
   mu_strategy: adaptive      # Ipopt barrier update (adaptive: fewer iterations here)

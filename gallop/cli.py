@@ -92,17 +92,26 @@ def cmd_solve(args):
     lo, hi = config["speeds"]["search_min"], config["speeds"]["search_max"]
     if not lo <= args.speed <= hi:
         raise InputError(f"speed {args.speed} m/s outside the search range [{lo}, {hi}] of the config")
-    seed, seed_path = None, args.warm_start
+    seed, seed_path, attempt = None, args.warm_start, True
     if args.warm_start:
         seed = read_solution(args.warm_start)
         if seed["attrs"]["gait"] != gait.id:
             raise InputError(f"warm-start file {args.warm_start} is gait "
                              f"{seed['attrs']['gait']}, not {gait.id}")
+        failed = not seed["attrs"]["success"]
         seed, seed_path = _last_success(seed, args.warm_start)
+        # past a run of failures (a gait's end of range), a step from ever farther
+        # away is not solved: each such step had cost 1000 + 1000 iterations
+        gap = abs(args.speed - float(seed["attrs"]["speed"])) if seed is not None else 0.0
+        if failed and gap > config["solver"]["warm_gap_max"] + 1e-9:
+            log.warning("nearest converged speed %.2f m/s is %.2f m/s away (solver.warm_gap_max "
+                        "%.2f): not attempted", seed["attrs"]["speed"], gap,
+                        config["solver"]["warm_gap_max"])
+            attempt = False
     from gallop.study import solve_to_file
 
     result = solve_to_file(config, gait, args.speed, args.out, seed, seed_path,
-                           _provenance(config))
+                           _provenance(config), attempt)
     print(f"{gait.id} v={args.speed:.2f} m/s {result.status} CoT={result.cot:.4f} "
           f"iterations={result.iterations} time={result.solve_time_s:.1f}s -> {args.out}")
     return 0 if result.success else 3

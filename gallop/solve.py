@@ -8,7 +8,8 @@ Warm: the CoT stage from a stored neighbour (primal and multipliers when the gri
 match, resampled per domain otherwise); a failed warm step is retried once from
 Ipopt's restoration phase (`solver.warm_retry_restoration`).
 
-Public names: SolveResult, ipopt_options, solve_cold, solve_warm, warm_start_vector.
+Public names: SolveResult, ipopt_options, solve_cold, solve_warm, not_attempted,
+warm_start_vector.
 """
 
 import logging
@@ -93,8 +94,7 @@ def _run(tr, stage, x0, solver_cfg, max_iter, lam=None, restoration_start=False)
     elapsed = time.perf_counter() - start
     stats = solver.stats()
     x = np.array(sol["x"]).ravel()
-    # CoT of the trajectory itself (|u qdot|, not the slacks the torque stage leaves loose)
-    cot = float(ca.Function("cot", [tr.x], [tr.objectives["cot_exact"]])(x))
+    cot = _cot(tr, x)
     log.info("%s stage: %s, %d iterations, %.1f s, CoT %.4f", stage, stats["return_status"],
              stats["iter_count"], elapsed, cot)
     success = stats["return_status"] == "Solve_Succeeded" or (
@@ -103,6 +103,22 @@ def _run(tr, stage, x0, solver_cfg, max_iter, lam=None, restoration_start=False)
                        int(stats["iter_count"]), elapsed, x, np.array(sol["lam_x"]).ravel(),
                        np.array(sol["lam_g"]).ravel(), cot,
                        [(stage, stats["return_status"], int(stats["iter_count"]), elapsed, cot)])
+
+
+def _cot(tr, x):
+    # CoT of the trajectory itself (|u qdot|, not the slacks the torque stage leaves loose)
+    return float(ca.Function("cot", [tr.x], [tr.objectives["cot_exact"]])(x))
+
+
+def not_attempted(tr, seed):
+    """The result of a warm step given up before solving: its start point, recorded
+    as a failure (status Not_Attempted), so that the chain's file exists."""
+    x0, lam = warm_start_vector(tr, seed)
+    x0 = np.clip(x0, tr.lbx, tr.ubx)
+    lam_x, lam_g = lam if lam is not None else (np.zeros(x0.size), np.zeros(tr.lbg.size))
+    cot = _cot(tr, x0)
+    return SolveResult(False, "Not_Attempted", 0, 0.0, x0, lam_x, lam_g, cot,
+                       [("not attempted", "Not_Attempted", 0, 0.0, cot)])
 
 
 def _combine(first, second):

@@ -54,15 +54,22 @@ def _verified(tr, config, provenance):
     return accept
 
 
-def solve_to_file(config, gait, speed, out, seed=None, seed_path=None, provenance=None):
-    """Solve and write `out` atomically, converged or not; return the SolveResult."""
-    from gallop.solve import solve_cold, solve_warm
+def solve_to_file(config, gait, speed, out, seed=None, seed_path=None, provenance=None,
+                  attempt=True):
+    """Solve and write `out` atomically, converged or not; return the SolveResult.
+
+    With `attempt` false the warm step is given up: `out` records its start point
+    as a failure (gallop.solve.not_attempted).
+    """
+    from gallop.solve import not_attempted, solve_cold, solve_warm
     from gallop.storage import write_solution
     from gallop.verify import verify_solution
 
     robot, tr = build_problem(config, gait, speed)
     if seed is None:
         result = solve_cold(tr, config, accept=_verified(tr, config, provenance))
+    elif not attempt:
+        result = not_attempted(tr, seed)
     else:
         result = solve_warm(tr, config, seed)
     provenance = dict(provenance or {}, stages=result.stages)

@@ -102,6 +102,23 @@ def test_warm_start_next_speed(solved, tmp_path):
     assert gallop("verify", str(out)).returncode == 0
 
 
+
+def test_chain_past_failures_gives_up_beyond_the_gap(solved, tmp_path):
+    """After a failed neighbour, a step 0.5 m/s from the last converged speed (more than
+    solver.warm_gap_max) is recorded as Not_Attempted, not solved; exit 3."""
+    def failed_at_2_1(h5):
+        h5.attrs["success"], h5.attrs["speed"] = False, 2.1
+        h5.attrs["solver_status"], h5.attrs["warm_start"] = "Maximum_Iterations_Exceeded", str(solved)
+    failed = _tampered(solved, tmp_path / "v2.10.h5", failed_at_2_1)
+    out = tmp_path / "v2.50.h5"
+    proc = gallop("solve", "--gait", "RG2", "--speed", "2.5", "--config", TEST_CONFIG,
+                  "--warm-start", str(failed), "--out", str(out))
+    assert proc.returncode == 3, proc.stdout + proc.stderr
+    assert "RG2 v=2.50 m/s Not_Attempted" in proc.stdout and "warm_gap_max" in proc.stderr
+    with h5py.File(out) as h5:
+        assert not h5.attrs["success"] and h5.attrs["iterations"] == 0
+        assert h5.attrs["warm_start"] == str(solved)  # the chain's nearest success
+
 def test_mirror_is_marked_and_classified(solved, tmp_path):
     out = tmp_path / "RG2-FL.h5"
     proc = gallop("mirror", str(solved), "--out", str(out))

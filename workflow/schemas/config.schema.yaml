@@ -127,7 +127,7 @@ properties:
   solver:
     type: object
     additionalProperties: false
-    required: [tol, constr_viol_tol, max_iter, max_iter_warm, max_iter_coarse, warm_retry_restoration, linear_solver, objective_scale, mu_strategy, line_search_cold, line_search_warm,
+    required: [tol, constr_viol_tol, max_iter, max_iter_warm, max_iter_coarse, warm_retry_restoration, warm_gap_max, linear_solver, objective_scale, mu_strategy, line_search_cold, line_search_warm,
                print_level, compile, cache_dir]
     properties:
       tol: {$ref: "#/definitions/pos"}
@@ -136,6 +136,7 @@ properties:
       max_iter_warm: {type: integer, minimum: 1}
       max_iter_coarse: {type: integer, minimum: 1, description: "CoT stage on guess.coarse_grid"}
       warm_retry_restoration: {type: boolean, description: "retry a failed warm step from Ipopt's restoration phase"}
+      warm_gap_max: {type: number, minimum: 0, description: "m/s; after a failed neighbour, a warm step whose nearest converged speed is farther than this is recorded as Not_Attempted instead of solved"}
       linear_solver: {type: string, enum: [mumps]}
       objective_scale: {$ref: "#/definitions/pos", description: "Ipopt obj_scaling_factor"}
       mu_strategy: {type: string, enum: [monotone, adaptive]}
