@@ -186,15 +186,13 @@ def _label(stages, period, note):
 def solve_cold(tr, config, accept=None):
     """Cold solve of a transcription from generated guesses, one per stride period.
 
-    Without a distinct `guess.coarse_grid` each guess is solved on tr's grid and the
-    best one kept. With one (grid continuation), each guess is solved on the coarse
-    grid, and the coarse points are refined onto tr's grid in the order of their
-    coarse CoT until one converges and is accepted: the refinement costs 2 to 9
-    times the coarse stage. In 7 seeds that refined every guess (TGG, RGG twice each,
-    TGE, TG2 at 2 m/s), the best coarse point gave the best refined CoT within 0.3%
-    six times; TG2's gave 0.2353 against 0.2335 (+0.8%).
-    The result's iterations, time and stages cover everything solved; its point is
-    the best refined one.
+    Each guess is solved on tr's grid, or with a distinct `guess.coarse_grid` (grid
+    continuation) first on that grid and then refined onto tr's grid; the best
+    result is kept. Every guess is refined: refining only the lowest coarse CoT
+    (the refinement costs 2 to 9 times the coarse stage) gave TG0 at 2 m/s CoT
+    0.2857, where all three coarse points had stopped at max_iter_coarse (CoT 0.42
+    to 0.71) and three refined guesses had reached 0.2133. The result's iterations,
+    time and stages cover every guess; its point is the best one.
 
     Parameters
     ----------
@@ -202,21 +200,16 @@ def solve_cold(tr, config, accept=None):
         Independent check of a converged result (e.g. verify). The lowest CoT among
         accepted results wins; without one, the lowest converged, then the lowest.
     """
-    periods = config["guess"]["stride_periods"]
     coarse = config["guess"].get("coarse_grid")
     if coarse and coarse != config["grid"]:
-        starts = [(p, _coarse_stage(tr, config, p)) for p in periods]
-        # by CoT alone: the coarse stage usually stops at max_iter_coarse by design, and
-        # RGG's one converged coarse guess (0.234) refined to 0.224 against 0.206
-        starts.sort(key=lambda item: item[1].cot)
-        candidates = ((p, lambda r=r: _refine(tr, config, r)) for p, r in starts)
+        def staged(period):
+            return _refine(tr, config, _coarse_stage(tr, config, period))
     else:
-        starts = []
-        candidates = ((p, lambda p=p: _cold_stages(tr, config, p)) for p in periods)
-    best, iterations, seconds, stages, tried = None, 0, 0.0, [], set()
-    for period, run_guess in candidates:
-        result = run_guess()
-        tried.add(period)
+        def staged(period):
+            return _cold_stages(tr, config, period)
+    best, iterations, seconds, stages = None, 0, 0.0, []
+    for period in config["guess"]["stride_periods"]:
+        result = staged(period)
         ok = result.success and (accept is None or accept(result))
         log.info("guess with stride period %.3f s: %s, CoT %.4f, %s", period, result.status,
                  result.cot, "accepted" if ok else "rejected")
@@ -225,13 +218,6 @@ def solve_cold(tr, config, accept=None):
         stages += _label(result.stages, period, "" if ok else ", rejected")
         if best is None or _rank(result, ok) < best[0]:
             best = (_rank(result, ok), result)
-        if ok and starts:
-            break
-    for period, result in starts:  # coarse optima left unrefined still cost their solve
-        if period not in tried:
-            iterations += result.iterations
-            seconds += result.solve_time_s
-            stages += _label(result.stages, period, ", not refined")
     best[1].iterations, best[1].solve_time_s, best[1].stages = iterations, seconds, stages
     return best[1]
 

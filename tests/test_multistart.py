@@ -44,42 +44,21 @@ def test_without_an_accepted_guess_a_converged_one_is_preferred(monkeypatch):
 
 
 
-def _coarse_config(periods):
-    return {"guess": {"stride_periods": periods, "coarse_grid": {"intervals_single": 3}},
-            "grid": {"intervals_single": 10}}
 
-
-def test_coarse_points_are_refined_best_first_until_one_is_accepted(monkeypatch):
-    coarse = {0.30: _result(False, "Maximum_Iterations_Exceeded", 0.29, 600),
-              0.36: _result(False, "Maximum_Iterations_Exceeded", 0.22, 600),
-              0.42: _result(True, "Solve_Succeeded", 0.23, 400)}
-    refined = {0.22: _result(True, "Solve_Succeeded", 0.19, 1000),  # fails the check
-               0.23: _result(True, "Solve_Succeeded", 0.20, 500),
-               0.29: _result(True, "Solve_Succeeded", 0.18, 2000)}
-    order = []
-
-    def refine(tr, config, start):
-        order.append(start.cot)
-        return refined[start.cot]
-
-    monkeypatch.setattr(solve, "_coarse_stage", lambda tr, config, period: coarse[period])
-    monkeypatch.setattr(solve, "_refine", refine)
-    best = solve.solve_cold(None, _coarse_config(list(coarse)), accept=lambda r: r.cot != 0.19)
-    # by coarse CoT (0.22, then 0.23); the 0.29 start is never refined
-    assert order == [0.22, 0.23] and best.cot == 0.20
-    assert best.iterations == 1000 + 500 + 600  # refinements, and the unrefined coarse solve
-    assert [name for name, *_ in best.stages][-1] == "cot (period 0.3 s, not refined)"
-
-
-def test_without_an_accepted_refinement_every_coarse_point_is_refined(monkeypatch):
-    coarse = {0.30: _result(True, "Solve_Succeeded", 0.25, 10),
-              0.36: _result(True, "Solve_Succeeded", 0.24, 10)}
-    refined = {0.25: _result(True, "Solve_Succeeded", 0.21, 100),
-               0.24: _result(False, "Maximum_Iterations_Exceeded", 0.15, 100)}
+def test_with_a_coarse_grid_every_guess_is_refined(monkeypatch):
+    coarse = {0.30: _result(False, "Maximum_Iterations_Exceeded", 0.42, 600),
+              0.36: _result(False, "Maximum_Iterations_Exceeded", 0.71, 600),
+              0.42: _result(False, "Maximum_Iterations_Exceeded", 0.63, 600)}
+    refined = {0.42: _result(True, "Solve_Succeeded", 0.29, 1000),
+               0.71: _result(True, "Solve_Succeeded", 0.21, 1000),
+               0.63: _result(True, "Solve_Succeeded", 0.24, 1000)}
     monkeypatch.setattr(solve, "_coarse_stage", lambda tr, config, period: coarse[period])
     monkeypatch.setattr(solve, "_refine", lambda tr, config, start: refined[start.cot])
-    best = solve.solve_cold(None, _coarse_config(list(coarse)), accept=lambda r: False)
-    assert best.cot == 0.21 and best.iterations == 200
+    config = {"guess": {"stride_periods": list(coarse), "coarse_grid": {"intervals_single": 3}},
+              "grid": {"intervals_single": 10}}
+    best = solve.solve_cold(None, config, accept=lambda r: True)
+    # the worst coarse point refines to the best CoT (TG0 at 2 m/s did so)
+    assert best.cot == 0.21 and best.iterations == 3000
 
 @pytest.mark.parametrize("first_ok, retry_enabled, calls", [
     (True, True, [False]),            # converged: no retry

@@ -186,9 +186,10 @@ def test_verify_file_from_before_a_new_key(solved, tmp_path):
     assert "PASS CoT quadrature vs stored" in proc.stdout and "CoT between nodes" in proc.stdout
 
 
+
 @pytest.mark.slow
-def test_grid_continuation_refines_best_coarse_point_first(tmp_path):
-    """Two guesses on a 2/1 grid, refined onto config/test.yaml's 3/2 grid in order."""
+def test_grid_continuation_refines_every_guess(tmp_path):
+    """Two guesses on a 2/1 grid, each refined onto config/test.yaml's 3/2 grid."""
     import yaml
 
     study = yaml.safe_load((REPO_ROOT / "config" / "test.yaml").read_text())
@@ -202,8 +203,7 @@ def test_grid_continuation_refines_best_coarse_point_first(tmp_path):
     import json
 
     stages = [name for name, *_ in json.loads(h5py.File(out).attrs["provenance"])["stages"]]
-    assert sum(s.startswith("cot (") for s in stages) == 2  # each guess on the coarse grid
-    refined = [s for s in stages if s.startswith("refine (")]
-    assert refined and all("rejected" in s for s in refined[:-1]) and "rejected" not in refined[-1]
-    assert len(refined) == 2 or sum("not refined" in s for s in stages) == 2  # torque, cot
+    for period in ("0.3", "0.36"):  # torque and CoT on the coarse grid, then the refinement
+        assert [s.split(" (")[0] for s in stages if f"(period {period} s" in s] == \
+            ["torque", "cot", "refine"]
     assert gallop("verify", str(out)).returncode == 0
