@@ -11,8 +11,9 @@ measurements in benchmark.json, so gaits can be run in separate processes (one t
 each) and a gait already measured is skipped unless --force (with --refine, only its
 refinement is added). Every file is verified. With --from-sweep the cold and warm
 rows are read from a sweep's own files at 2.0, 2.1 and 1.9 m/s (the same solves, as
-the sweep ran them, two at a time on the 2 cores) instead of solved again; --refine
-then starts from the sweep's 2.0 m/s file.
+the sweep ran them, two at a time on the 2 cores) instead of solved again, on every
+run; --refine then starts from the sweep's 2.0 m/s file, and a refinement already
+measured from the same seed is kept.
 """
 
 import argparse
@@ -225,18 +226,21 @@ def main():
           f"and {c['mapped'] / c['rnea_feet']:.2f}", flush=True)
     for gid in args.gaits:
         record = args.out / gid / "benchmark.json"
-        if record.exists() and not args.force:
-            row = json.loads(record.read_text())
-            if not args.refine or "fine" in row:
-                continue
-            row = refine_gait(config, row, args.out, args.from_sweep)  # measured earlier without --refine
-        elif args.from_sweep:
+        earlier = json.loads(record.read_text()) if record.exists() and not args.force else None
+        if args.from_sweep:  # the sweep's files are read again; a refinement done is kept
             if not (args.from_sweep / gid / "v2.00.h5").exists():
                 print(f"{gid}: no 2.00 m/s file under {args.from_sweep}", flush=True)
                 continue
             row = sweep_gait(config, gid, args.from_sweep)
-            if args.refine:
+            if earlier and "fine" in earlier and earlier["cold"]["cot"] == row["cold"]["cot"]:
+                row.update(fine=earlier["fine"], cot_change_percent=earlier["cot_change_percent"])
+            elif args.refine:
                 refine_gait(config, row, args.out, args.from_sweep)
+        elif earlier:
+            row = earlier
+            if not args.refine or "fine" in row:
+                continue
+            row = refine_gait(config, row, args.out)  # measured earlier without --refine
         else:
             row = bench_gait(config, gid, args.out, args.refine)
         record.parent.mkdir(parents=True, exist_ok=True)
