@@ -61,7 +61,7 @@ objective:
 guess:
   # s, cold solves try each and keep the best verified solution (TGE at 2 m/s from 0.36 s
   # alone once converged to CoT 0.94 and failed verify on foot slip; 0.30 s gave 0.245;
-  # refining only the lowest coarse CoT gave TG0 0.286 against 0.213 from all three)
+  # TG0's lowest coarse CoT refined to 0.286, its highest to 0.224)
   stride_periods: [0.30, 0.36, 0.42]
   base_height: 0.28          # m
   swing_height: 0.06         # m, peak lift of a swing foot above its stance height

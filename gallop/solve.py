@@ -188,11 +188,11 @@ def solve_cold(tr, config, accept=None):
 
     Each guess is solved on tr's grid, or with a distinct `guess.coarse_grid` (grid
     continuation) first on that grid and then refined onto tr's grid; the best
-    result is kept. Every guess is refined: refining only the lowest coarse CoT
-    (the refinement costs 2 to 9 times the coarse stage) gave TG0 at 2 m/s CoT
-    0.2857, where all three coarse points had stopped at max_iter_coarse (CoT 0.42
-    to 0.71) and three refined guesses had reached 0.2133. The result's iterations,
-    time and stages cover every guess; its point is the best one.
+    result is kept. Every guess is refined, though the refinement costs 2 to 9 times
+    the coarse stage: TG0's three coarse points at 2 m/s stopped at max_iter_coarse
+    with CoT 0.42, 0.71 and 0.63, and refined to 0.2857, 0.2238 and 0.2857, so the
+    lowest coarse CoT is no guide. The result's iterations, time and stages cover
+    every guess; its point is the best one.
 
     Parameters
     ----------
