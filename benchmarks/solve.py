@@ -79,32 +79,23 @@ def jacobian_cost(config, nodes=1000):
     return dict(single=single, mapped=mapped, rnea=rnea, rnea_feet=_per_call(with_feet))
 
 
-def _verified(path, config):
+def _measure(path, config):
+    """Time, iterations, status, CoT and stages of a written solve, and its verify verdict.
+
+    The file holds what the solve returned (gallop.study.solution_record), so a
+    benchmark solve and a sweep's file are measured alike.
+    """
     from gallop.storage import read_solution
     from gallop.verify import verify_solution
 
-    checks, _ = verify_solution(read_solution(path), config)
-    return all(c.ok for c in checks)
-
-
-def _measure(result, path, config):
-    return {"s": round(result.solve_time_s, 1), "it": result.iterations, "status": result.status,
-            "cot": result.cot, "verify": _verified(path, config),
-            "stages": [[name, status, it, round(sec, 1), *[round(c, 4) for c in cot]]
-                       for name, status, it, sec, *cot in result.stages]}
-
-
-def _measure_file(path, config):
-    """The measurement of a solve already written (a sweep's file)."""
-    from gallop.storage import read_solution
-
-    attrs = read_solution(path)["attrs"]
-    stages = attrs["provenance"].get("stages", [])
+    sol = read_solution(path)
+    attrs = sol["attrs"]
+    checks, _ = verify_solution(sol, config)
     return {"s": round(float(attrs["solve_time_s"]), 1), "it": int(attrs["iterations"]),
             "status": str(attrs["solver_status"]), "cot": float(attrs["cot"]),
-            "verify": _verified(path, config), "file": str(path),
+            "verify": all(c.ok for c in checks), "file": str(path),
             "stages": [[name, status, it, round(sec, 1), *[round(c, 4) for c in cot]]
-                       for name, status, it, sec, *cot in stages]}
+                       for name, status, it, sec, *cot in attrs["provenance"].get("stages", [])]}
 
 
 def _size(config, gid):
@@ -118,11 +109,11 @@ def _size(config, gid):
 def sweep_gait(config, gid, sweep):
     """The benchmark row of `gid` from a sweep's files at 2.0, 2.1 and 1.9 m/s."""
     row = _size(config, gid)
-    row["cold"] = _measure_file(sweep / gid / "v2.00.h5", config)
+    row["cold"] = _measure(sweep / gid / "v2.00.h5", config)
     for speed in (2.1, 1.9):
         path = sweep / gid / f"v{speed:.2f}.h5"
         if path.exists():
-            row[f"warm{speed:.1f}"] = _measure_file(path, config)
+            row[f"warm{speed:.1f}"] = _measure(path, config)
     return row
 
 
@@ -137,15 +128,14 @@ def bench_gait(config, gid, out, refine):
     gait = get_gait(gid)
     row = _size(config, gid)
     seed = out / gid / "v2.00.h5"
-    row["cold"] = _measure(solve_to_file(config, gait, 2.0, seed, provenance=_provenance(config)),
-                           seed, config)
+    solve_to_file(config, gait, 2.0, seed, provenance=_provenance(config))
+    row["cold"] = _measure(seed, config)
     for speed in (2.1, 1.9):
         if row["cold"]["status"] != "Solve_Succeeded":
             break
         path = out / gid / f"v{speed:.2f}.h5"
-        row[f"warm{speed:.1f}"] = _measure(
-            solve_to_file(config, gait, speed, path, read_solution(seed), seed, _provenance(config)),
-            path, config)
+        solve_to_file(config, gait, speed, path, read_solution(seed), seed, _provenance(config))
+        row[f"warm{speed:.1f}"] = _measure(path, config)
     if refine:
         refine_gait(config, row, out)
     return row
@@ -167,8 +157,8 @@ def refine_gait(config, row, out, sweep=None):
     seed = (sweep or out) / gid / "v2.00.h5"
     fine_cfg = merge(config, {"grid": {k: 2 * v for k, v in config["grid"].items()}})
     path = out / gid / "v2.00-fine.h5"
-    row["fine"] = _measure(solve_to_file(fine_cfg, get_gait(gid), 2.0, path, read_solution(seed), seed,
-                                         _provenance(fine_cfg)), path, fine_cfg)
+    solve_to_file(fine_cfg, get_gait(gid), 2.0, path, read_solution(seed), seed, _provenance(fine_cfg))
+    row["fine"] = _measure(path, fine_cfg)
     row["fine"]["grid"] = fine_cfg["grid"]
     row["cot_change_percent"] = 100 * (row["fine"]["cot"] - row["cold"]["cot"]) / row["cold"]["cot"]
     return row

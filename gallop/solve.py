@@ -147,11 +147,6 @@ def _cold_stages(tr, config, period, cot_max_iter=None):
                                 cot_max_iter or config["solver"]["max_iter"]))
 
 
-def _coarse_config(config):
-    return dict(config, grid=config["guess"]["coarse_grid"],
-                objective=dict(config["objective"], power_abs=config["guess"]["coarse_power_abs"]))
-
-
 def _coarse_stage(tr, config, period):
     """The guess of `period` solved on `guess.coarse_grid` (torque then CoT stage).
 
@@ -161,7 +156,8 @@ def _coarse_stage(tr, config, period):
     """
     from gallop.transcription import build_nlp
 
-    coarse_cfg = _coarse_config(config)
+    coarse_cfg = dict(config, grid=config["guess"]["coarse_grid"],
+                      objective=dict(config["objective"], power_abs=config["guess"]["coarse_power_abs"]))
     coarse = build_nlp(tr.robot, tr.funcs, tr.gait, tr.speed, coarse_cfg)
     result = _cold_stages(coarse, coarse_cfg, period, config["solver"]["max_iter_coarse"])
     result.x = warm_start_vector(tr, coarse.unpack(result.x))[0]  # resampled onto tr's grid

@@ -43,8 +43,6 @@ def test_without_an_accepted_guess_a_converged_one_is_preferred(monkeypatch):
     assert best.cot == 0.2 and best.success
 
 
-
-
 def test_with_a_coarse_grid_every_guess_is_refined(monkeypatch):
     coarse = {0.30: _result(False, "Maximum_Iterations_Exceeded", 0.42, 600),
               0.36: _result(False, "Maximum_Iterations_Exceeded", 0.71, 600),
@@ -59,6 +57,7 @@ def test_with_a_coarse_grid_every_guess_is_refined(monkeypatch):
     best = solve.solve_cold(None, config, accept=lambda r: True)
     # the worst coarse point refines to the best CoT (TG0 at 2 m/s did so)
     assert best.cot == 0.21 and best.iterations == 3000
+
 
 @pytest.mark.parametrize("first_ok, retry_enabled, calls", [
     (True, True, [False]),            # converged: no retry
