@@ -102,7 +102,6 @@ def test_warm_start_next_speed(solved, tmp_path):
     assert gallop("verify", str(out)).returncode == 0
 
 
-
 def test_chain_past_failures_gives_up_beyond_the_gap(solved, tmp_path):
     """After a failed neighbour, a step 0.5 m/s from the last converged speed (more than
     solver.warm_gap_max) is recorded as Not_Attempted, not solved; exit 3."""
@@ -118,6 +117,7 @@ def test_chain_past_failures_gives_up_beyond_the_gap(solved, tmp_path):
     with h5py.File(out) as h5:
         assert not h5.attrs["success"] and h5.attrs["iterations"] == 0
         assert h5.attrs["warm_start"] == str(solved)  # the chain's nearest success
+
 
 def test_mirror_is_marked_and_classified(solved, tmp_path):
     out = tmp_path / "RG2-FL.h5"
@@ -184,7 +184,6 @@ def test_verify_file_from_before_a_new_key(solved, tmp_path):
     assert proc.returncode == 0, proc.stdout + proc.stderr
     assert "PASS stance foot speed" in proc.stdout and "<= 0.01" in proc.stdout
     assert "PASS CoT quadrature vs stored" in proc.stdout and "CoT between nodes" in proc.stdout
-
 
 
 @pytest.mark.slow

@@ -61,7 +61,6 @@ def _copy_repo(dst):
         (shutil.copytree if src.is_dir() else shutil.copy)(src, dst / name)
 
 
-
 def test_solves_depend_only_on_their_sections(tmp_path):
     """Editing the simulation or the sweep's range leaves the solves' config alone."""
     _copy_repo(tmp_path)
