@@ -78,6 +78,9 @@ solver:
   warm_retry_restoration: true   # a failed warm step is retried once from Ipopt's restoration phase
   warm_gap_max: 0.35         # m/s: a chain's step after a failure is not attempted (recorded as
                              # Not_Attempted) when its nearest converged speed is farther than this
+  warm_bound_push: 1.0e-6    # Ipopt warm_start_*_bound_push of a warm step: against 1e-8, 20 steps of
+                             # TG2 and RG2 on the test grid (slack |p|) took a median 88 iterations, not
+                             # 184 (1e-5: 89, 1e-7: 130); RGE on the default grid (smooth |p|) the same
   linear_solver: mumps
   objective_scale: 100.0     # Ipopt obj_scaling_factor
   mu_strategy: adaptive      # Ipopt barrier update (adaptive: fewer iterations here)

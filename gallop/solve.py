@@ -69,8 +69,12 @@ def ipopt_options(solver_cfg, warm, max_iter, restoration_start=False):
         # converged point look 1e5 dual-infeasible (17 iterations to re-solve it, not 2)
         opts.update({"ipopt.warm_start_init_point": "yes", "ipopt.mu_init": 1e-6,
                      "ipopt.warm_start_mult_init_max": 1e20,
-                     "ipopt.warm_start_bound_push": 1e-8, "ipopt.warm_start_mult_bound_push": 1e-8,
-                     "ipopt.warm_start_slack_bound_push": 1e-8})
+                     # how far the neighbour's point and multipliers are moved off their
+                     # bounds: in the slack form of |p| 1e-6 halved the warm iterations
+                     # against 1e-8 (config.yaml, solver.warm_bound_push)
+                     "ipopt.warm_start_bound_push": solver_cfg["warm_bound_push"],
+                     "ipopt.warm_start_mult_bound_push": solver_cfg["warm_bound_push"],
+                     "ipopt.warm_start_slack_bound_push": solver_cfg["warm_bound_push"]})
     if restoration_start:
         # first the feasibility problem with a proximity term to the start: the point
         # nearest the neighbour's that meets the new speed, then the CoT; Ipopt's
