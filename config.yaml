@@ -80,7 +80,7 @@ solver:
                              # Not_Attempted) when its nearest converged speed is farther than this
   warm_bound_push: 1.0e-6    # Ipopt warm_start_*_bound_push of a warm step: against 1e-8, 20 steps of
                              # TG2 and RG2 on the test grid (slack |p|) took a median 88 iterations, not
-                             # 184 (1e-5: 89, 1e-7: 130); RGE on the default grid (smooth |p|) the same
+                             # 184 (1e-5: 89, 1e-7: 130); RGE's steps on the default grid (smooth |p|): unchanged
   linear_solver: mumps
   objective_scale: 100.0     # Ipopt obj_scaling_factor
   mu_strategy: adaptive      # Ipopt barrier update (adaptive: fewer iterations here)
