@@ -81,6 +81,10 @@ solver:
   warm_bound_push: 1.0e-6    # Ipopt warm_start_*_bound_push of a warm step: against 1e-8, 20 steps of
                              # TG2 and RG2 on the test grid (slack |p|) took a median 88 iterations, not
                              # 184 (1e-5: 89, 1e-7: 130); RGE's steps on the default grid (smooth |p|): unchanged
+  refine_bound_push: 1.0e-6  # Ipopt bound_push, bound_frac and their slack_ forms from a converged
+                             # point of another grid (a cold solve's refinement, a resampled seed);
+                             # Ipopt's default 1e-2 undid much of RGE's 3/2 point: 750 iterations
+                             # onto 10/5 against 435
   linear_solver: mumps
   objective_scale: 100.0     # Ipopt obj_scaling_factor
   mu_strategy: adaptive      # Ipopt barrier update (adaptive: fewer iterations here)

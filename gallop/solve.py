@@ -44,7 +44,13 @@ class SolveResult:
     stages: list = field(default_factory=list)
 
 
-def ipopt_options(solver_cfg, warm, max_iter, restoration_start=False):
+def ipopt_options(solver_cfg, warm, max_iter, restoration_start=False, from_solution=False):
+    """Ipopt options of one run.
+
+    `warm`: from a neighbour's solution with its multipliers; `from_solution`: from a
+    converged point of another grid without them (a refinement, a resampled seed);
+    `restoration_start`: begin with Ipopt's feasibility restoration.
+    """
     opts = {
         "ipopt.tol": solver_cfg["tol"],
         "ipopt.constr_viol_tol": solver_cfg["constr_viol_tol"],
@@ -75,6 +81,13 @@ def ipopt_options(solver_cfg, warm, max_iter, restoration_start=False):
                      "ipopt.warm_start_bound_push": solver_cfg["warm_bound_push"],
                      "ipopt.warm_start_mult_bound_push": solver_cfg["warm_bound_push"],
                      "ipopt.warm_start_slack_bound_push": solver_cfg["warm_bound_push"]})
+    elif from_solution:
+        # Ipopt's default moves a start 1e-2 (relative) off its bounds and slacks, which
+        # undoes much of a converged coarse point: refining RGE's 3/2 point onto 10/5
+        # took 435 iterations at 1e-6 against 750 (config.yaml, solver.refine_bound_push)
+        push = solver_cfg["refine_bound_push"]
+        opts.update({"ipopt.bound_push": push, "ipopt.bound_frac": push,
+                     "ipopt.slack_bound_push": push, "ipopt.slack_bound_frac": push})
     if restoration_start:
         # first the feasibility problem with a proximity term to the start: the point
         # nearest the neighbour's that meets the new speed, then the CoT; Ipopt's
@@ -83,8 +96,9 @@ def ipopt_options(solver_cfg, warm, max_iter, restoration_start=False):
     return opts
 
 
-def _run(tr, stage, x0, solver_cfg, max_iter, lam=None, restoration_start=False):
-    opts = ipopt_options(solver_cfg, lam is not None, max_iter, restoration_start)
+def _run(tr, stage, x0, solver_cfg, max_iter, lam=None, restoration_start=False,
+         from_solution=False):
+    opts = ipopt_options(solver_cfg, lam is not None, max_iter, restoration_start, from_solution)
     if stage == "torque":  # only a starting point for the CoT stage: a loose tolerance
         opts.update({"ipopt.tol": 1e-4, "ipopt.acceptable_tol": 1e-3})
     derivs = tr.derivatives(stage)  # structured exact derivatives (gallop.derivatives)
@@ -169,7 +183,8 @@ def _coarse_stage(tr, config, period):
 
 
 def _refine(tr, config, coarse_result):
-    fine = _run(tr, "cot", coarse_result.x, config["solver"], config["solver"]["max_iter"])
+    fine = _run(tr, "cot", coarse_result.x, config["solver"], config["solver"]["max_iter"],
+                from_solution=True)
     fine.stages = [("refine", *fine.stages[0][1:])]
     return _combine(coarse_result, fine)
 
@@ -250,13 +265,14 @@ def solve_warm(tr, config, seed):
     # a seed on another grid is resampled without multipliers: a weaker start, which
     # gets the cold limit (TGE refined onto 20/10 stopped at max_iter_warm, 1000)
     limit = config["solver"]["max_iter_warm" if lam is not None else "max_iter"]
-    result = _run(tr, "cot", x0, config["solver"], limit, lam)
+    result = _run(tr, "cot", x0, config["solver"], limit, lam, from_solution=lam is None)
     if result.success or not config["solver"]["warm_retry_restoration"]:
         return result
     # Measured at 2.0 -> 2.1 m/s: RG0 stopped at 1000 iterations from the plain start
     # and converged in 555 from a restoration start (TGG 296 against 337), but TGE's
     # step to 1.9 took 456 against 96, so this is the fallback and not the default
     log.info("warm start failed (%s); retrying from a restoration phase", result.status)
-    retry = _run(tr, "cot", x0, config["solver"], limit, lam, restoration_start=True)
+    retry = _run(tr, "cot", x0, config["solver"], limit, lam, restoration_start=True,
+                 from_solution=lam is None)
     retry.stages = [(f"{retry.stages[0][0]} (restoration start)", *retry.stages[0][1:])]
     return _combine(result, retry)

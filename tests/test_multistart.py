@@ -107,3 +107,26 @@ def test_warm_and_cold_solves_take_their_own_line_search():
     solver_cfg = dict(load_config(None)["solver"], line_search_cold="filter", line_search_warm="cg-penalty")
     assert solve.ipopt_options(solver_cfg, False, 10)["ipopt.line_search_method"] == "filter"
     assert solve.ipopt_options(solver_cfg, True, 10)["ipopt.line_search_method"] == "cg-penalty"
+
+
+def test_start_from_a_solution_stays_at_its_active_bounds():
+    # a refinement starts at a converged point of another grid, many variables at
+    # their bounds: Ipopt's default moves them 1e-2 inside, which the barrier then has
+    # to undo; from a solution they move by solver.refine_bound_push only. Ipopt's
+    # iterate after 0 iterations is its start point after that push.
+    import casadi as ca
+
+    from gallop.config import load_config
+
+    solver_cfg = load_config(None)["solver"]
+    target = np.linspace(-1.0, 2.0, 40)  # the optimum has 26 of 40 on a bound of [0, 1]
+    optimum = np.clip(target, 0.0, 1.0)
+    x = ca.SX.sym("x", target.size)
+    moved = {}
+    for from_solution in (False, True):
+        opts = solve.ipopt_options(solver_cfg, False, 0, from_solution=from_solution)
+        nlp = ca.nlpsol("box", "ipopt", {"x": x, "f": ca.sumsqr(x - target)}, opts)
+        start = np.array(nlp(x0=optimum, lbx=0.0, ubx=1.0)["x"]).ravel()
+        moved[from_solution] = np.abs(start - optimum).max()
+    assert moved[False] > 1e-3
+    assert moved[True] <= 2 * solver_cfg["refine_bound_push"]
