@@ -67,7 +67,9 @@ def test_with_a_coarse_grid_every_guess_is_refined(monkeypatch):
 def test_failed_warm_step_is_retried_from_restoration(monkeypatch, first_ok, retry_enabled, calls):
     seen = []
 
-    def run(tr, stage, x0, solver_cfg, max_iter, lam=None, restoration_start=False):
+    def run(tr, stage, x0, solver_cfg, max_iter, lam=None, restoration_start=False,
+            from_solution=False):
+        assert not from_solution  # the neighbour's multipliers came with it: a warm start
         seen.append(restoration_start)
         ok = first_ok or restoration_start
         return _result(ok, "Solve_Succeeded" if ok else "Maximum_Iterations_Exceeded", 0.2, 100)
