@@ -203,9 +203,9 @@ def solve_cold(tr, config, accept=None):
 
     Each guess is solved on tr's grid, or with a distinct `guess.coarse_grid` (grid
     continuation) first on that grid and then refined onto tr's grid; the best
-    result is kept. Every guess is refined, though the refinement costs 2 to 9 times
+    result is kept. Every guess is refined, though the refinement costs 0.7 to 7 times
     the coarse stage: TG0's three coarse points at 2 m/s stopped at max_iter_coarse
-    with CoT 0.42, 0.71 and 0.63, and refined to 0.2857, 0.2238 and 0.2857, so the
+    with CoT 0.42, 0.71 and 0.63, and refined to 0.2134, 0.2823 and 0.2523, so the
     lowest coarse CoT is no guide. The result's iterations, time and stages cover
     every guess; its point is the best one.
 
