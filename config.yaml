@@ -75,7 +75,11 @@ solver:
   max_iter: 3000
   max_iter_warm: 1000
   max_iter_coarse: 600       # CoT stage on guess.coarse_grid, only a start for the fine grid
-  warm_retry_restoration: true   # a failed warm step is retried once from Ipopt's restoration phase
+  warm_halvings: 1           # a failed warm step is retried as two half steps of speed, this deep:
+                             # RGG 1.1 -> 1.0 and TGG 2.0 -> 1.9 m/s failed at 1000 + 1000 (restoration)
+                             # iterations and converged through 1.05 and 1.95 in 204 + 242 and 292 + 155
+  warm_retry_restoration: false  # then once from Ipopt's restoration phase: with the penalty line
+                                 # search none of three such retries converged (1000 iterations each)
   warm_gap_max: 0.35         # m/s: a chain's step after a failure is not attempted (recorded as
                              # Not_Attempted) when its nearest converged speed is farther than this
   warm_bound_push: 1.0e-6    # Ipopt warm_start_*_bound_push of a warm step: against 1e-8, 20 steps of

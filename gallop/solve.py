@@ -5,8 +5,9 @@ in the form of `objective.power_abs`, plus a small torque regulariser), first on
 `guess.coarse_grid` and then on the study's grid; each guessed stride period in
 `guess.stride_periods` is tried and the lowest-CoT verified result kept.
 Warm: the CoT stage from a stored neighbour (primal and multipliers when the grids
-match, resampled per domain otherwise); a failed warm step is retried once from
-Ipopt's restoration phase (`solver.warm_retry_restoration`).
+match, resampled per domain otherwise); a failed warm step is retried in two half
+steps of speed (`solver.warm_halvings`) and, optionally, from Ipopt's restoration
+phase (`solver.warm_retry_restoration`).
 
 Public names: SolveResult, ipopt_options, solve_cold, solve_warm, not_attempted,
 warm_start_vector.
@@ -259,18 +260,51 @@ def warm_start_vector(tr, seed):
     return tr.pack(traj), None
 
 
+def _at_speed(tr, speed, config):
+    """tr's gait and grid transcribed at another speed (same layout and multipliers)."""
+    from gallop.transcription import build_nlp
+
+    return build_nlp(tr.robot, tr.funcs, tr.gait, speed, config)
+
+
+def _step(tr, config, x0, lam, from_speed, halvings, limit):
+    """Warm step from a point at `from_speed` to tr's speed; a failed step is retried
+    as two half steps (recursively, `halvings` deep), each from the one before with
+    its multipliers."""
+    result = _run(tr, "cot", x0, config["solver"], limit, lam, from_solution=lam is None)
+    result.stages = [(f"warm step {from_speed:.3f} -> {tr.speed:.3f} m/s", *result.stages[0][1:])]
+    if result.success or halvings == 0 or abs(tr.speed - from_speed) < 1e-9:
+        return result  # at the same speed (a seed from another grid) a half step repeats it
+    mid = _at_speed(tr, 0.5 * (from_speed + tr.speed), config)
+    log.info("warm step failed (%s); retrying in two halves through %.3f m/s", result.status, mid.speed)
+    half = _combine(result, _step(mid, config, x0, lam, from_speed, halvings - 1, limit))
+    if not half.success:
+        return half
+    rest = _step(tr, config, half.x, (half.lam_x, half.lam_g), mid.speed, halvings - 1,
+                 config["solver"]["max_iter_warm"])
+    return _combine(half, rest)
+
+
 def solve_warm(tr, config, seed):
-    """CoT-stage solve warm-started from `seed` (a dict of gallop.storage.read_solution)."""
+    """CoT-stage solve warm-started from `seed` (a dict of gallop.storage.read_solution).
+
+    A failed step is retried in halves (`solver.warm_halvings`), then, if
+    `solver.warm_retry_restoration`, once from Ipopt's restoration phase.
+    """
     x0, lam = warm_start_vector(tr, seed)
     # a seed on another grid is resampled without multipliers: a weaker start, which
     # gets the cold limit (TGE refined onto 20/10 stopped at max_iter_warm, 1000)
     limit = config["solver"]["max_iter_warm" if lam is not None else "max_iter"]
-    result = _run(tr, "cot", x0, config["solver"], limit, lam, from_solution=lam is None)
+    # Measured (README, Measured): RGG 1.1 -> 1.0 and TGG 2.0 -> 1.9 m/s failed at
+    # 1000 iterations and again at 1000 from the restoration start; through the half
+    # speed they converged in 204 + 242 and 292 + 155
+    result = _step(tr, config, x0, lam, float(seed["attrs"]["speed"]), config["solver"]["warm_halvings"],
+                   limit)
     if result.success or not config["solver"]["warm_retry_restoration"]:
         return result
-    # Measured at 2.0 -> 2.1 m/s: RG0 stopped at 1000 iterations from the plain start
-    # and converged in 555 from a restoration start (TGG 296 against 337), but TGE's
-    # step to 1.9 took 456 against 96, so this is the fallback and not the default
+    # Measured at 2.0 -> 2.1 m/s with the filter line search: RG0 stopped at 1000
+    # iterations from the plain start and converged in 555 from a restoration start;
+    # with the penalty line search none of three such retries converged
     log.info("warm start failed (%s); retrying from a restoration phase", result.status)
     retry = _run(tr, "cot", x0, config["solver"], limit, lam, restoration_start=True,
                  from_solution=lam is None)

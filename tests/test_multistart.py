@@ -1,8 +1,11 @@
 """Choice among cold-solve guesses (gallop.solve.solve_cold): the lowest CoT that
 converged and passed the independent check wins, and the effort of every guess is
-counted; a failed warm step is retried once from a restoration phase. The staged
+counted; a failed warm step is retried in half steps of speed and, optionally, from a
+restoration phase. The staged
 solves are replaced by recorded outcomes; the real solves are exercised in
 test_solve.py."""
+
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -76,13 +79,70 @@ def test_failed_warm_step_is_retried_from_restoration(monkeypatch, first_ok, ret
 
     monkeypatch.setattr(solve, "_run", run)
     monkeypatch.setattr(solve, "warm_start_vector", lambda tr, seed: (np.zeros(1), (np.zeros(1),) * 2))
-    config = {"solver": {"max_iter_warm": 100, "max_iter": 300, "warm_retry_restoration": retry_enabled}}
-    result = solve.solve_warm(None, config, seed={})
+    config = {"solver": {"max_iter_warm": 100, "max_iter": 300, "warm_halvings": 0,
+                         "warm_retry_restoration": retry_enabled}}
+    result = solve.solve_warm(SimpleNamespace(speed=2.1), config, seed={"attrs": {"speed": 2.0}})
     assert seen == calls
     assert result.success == (first_ok or retry_enabled)
     assert result.iterations == 100 * len(calls)
     if len(calls) == 2:
-        assert [s[0] for s in result.stages] == ["cot", "cot (restoration start)"]
+        assert [s[0] for s in result.stages] == ["warm step 2.000 -> 2.100 m/s", "cot (restoration start)"]
+
+
+def _speed_limited_run(reach, log):
+    """A fake Ipopt run that converges only when the start is within `reach` m/s of
+    the target (the start's speed is carried in x0[0])."""
+    def run(tr, stage, x0, solver_cfg, max_iter, lam=None, restoration_start=False,
+            from_solution=False):
+        log.append((round(float(x0[0]), 3), tr.speed, lam is not None))
+        ok = abs(tr.speed - x0[0]) <= reach + 1e-9
+        result = _result(ok, "Solve_Succeeded" if ok else "Maximum_Iterations_Exceeded", 0.2, 100)
+        result.x = np.array([tr.speed if ok else x0[0]])
+        return result
+    return run
+
+
+@pytest.mark.parametrize("reach, halvings, converged, path", [
+    # the direct step converges: nothing more
+    (0.1, 1, True, [(2.0, 2.1)]),
+    # it fails; 2.0 -> 2.05 -> 2.1 converges
+    (0.05, 1, True, [(2.0, 2.1), (2.0, 2.05), (2.05, 2.1)]),
+    # the half step fails too: given up after it, one level deep
+    (0.03, 1, False, [(2.0, 2.1), (2.0, 2.05)]),
+    # two levels: each failed half is halved again
+    (0.03, 2, True, [(2.0, 2.1), (2.0, 2.05), (2.0, 2.025), (2.025, 2.05), (2.05, 2.1),
+                     (2.05, 2.075), (2.075, 2.1)]),
+    # halving switched off
+    (0.05, 0, False, [(2.0, 2.1)]),
+])
+def test_failed_warm_step_is_retried_in_half_steps(monkeypatch, reach, halvings, converged, path):
+    log = []
+    monkeypatch.setattr(solve, "_run", _speed_limited_run(reach, log))
+    monkeypatch.setattr(solve, "_at_speed", lambda tr, speed, config: SimpleNamespace(speed=speed))
+    monkeypatch.setattr(solve, "warm_start_vector",
+                        lambda tr, seed: (np.array([seed["attrs"]["speed"]]), (np.zeros(1),) * 2))
+    config = {"solver": {"max_iter_warm": 100, "max_iter": 300, "warm_halvings": halvings,
+                         "warm_retry_restoration": False}}
+    result = solve.solve_warm(SimpleNamespace(speed=2.1), config, seed={"attrs": {"speed": 2.0}})
+    assert [(start, round(target, 3)) for start, target, _ in log] == path
+    assert all(with_lam for *_, with_lam in log)  # each half starts from the last with its multipliers
+    assert result.success == converged
+    assert result.iterations == 100 * len(path)  # every run's effort is counted
+    assert len(result.stages) == len(path)
+    if converged:
+        assert result.x[0] == 2.1 and result.stages[-1][0].endswith("-> 2.100 m/s")
+
+
+def test_a_seed_at_the_same_speed_is_not_halved(monkeypatch):
+    # the mesh check re-solves a seed at its own speed on another grid: halving that
+    # step would repeat the same failed solve
+    log = []
+    monkeypatch.setattr(solve, "_run", _speed_limited_run(-1.0, log))  # never converges
+    monkeypatch.setattr(solve, "warm_start_vector", lambda tr, seed: (np.array([2.0]), None))
+    config = {"solver": {"max_iter_warm": 100, "max_iter": 300, "warm_halvings": 1,
+                         "warm_retry_restoration": False}}
+    result = solve.solve_warm(SimpleNamespace(speed=2.0), config, seed={"attrs": {"speed": 2.0}})
+    assert len(log) == 1 and not result.success
 
 
 @pytest.mark.parametrize("line_search", ["filter", "cg-penalty"])
