@@ -75,9 +75,10 @@ solver:
   max_iter: 3000
   max_iter_warm: 1000
   max_iter_coarse: 600       # CoT stage on guess.coarse_grid, only a start for the fine grid
-  warm_halvings: 1           # a failed warm step is retried as two half steps of speed, this deep:
-                             # RGG 1.1 -> 1.0 and TGG 2.0 -> 1.9 m/s failed at 1000 + 1000 (restoration)
-                             # iterations and converged through 1.05 and 1.95 in 204 + 242 and 292 + 155
+  warm_halvings: 2           # a failed warm step is retried as two half steps of speed, a failed half
+                             # as two quarters: of 6 failed steps of RGG and TGG (0.1 m/s), halves
+                             # converged 5 (RGG 1.1 -> 1.0: 204 + 242 iterations after the failed 1000),
+                             # quarters the sixth (RGG 3.05 -> 3.075 -> 3.1: 223 + 202)
   warm_retry_restoration: false  # then once from Ipopt's restoration phase: with the penalty line
                                  # search none of three such retries converged (1000 iterations each)
   warm_gap_max: 0.35         # m/s: a chain's step after a failure is not attempted (recorded as

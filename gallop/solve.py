@@ -295,9 +295,9 @@ def solve_warm(tr, config, seed):
     # a seed on another grid is resampled without multipliers: a weaker start, which
     # gets the cold limit (TGE refined onto 20/10 stopped at max_iter_warm, 1000)
     limit = config["solver"]["max_iter_warm" if lam is not None else "max_iter"]
-    # Measured (README, Measured): RGG 1.1 -> 1.0 and TGG 2.0 -> 1.9 m/s failed at
-    # 1000 iterations and again at 1000 from the restoration start; through the half
-    # speed they converged in 204 + 242 and 292 + 155
+    # RGG 1.1 -> 1.0 and TGG 2.0 -> 1.9 m/s failed at 1000 iterations and again at
+    # 1000 from the restoration start; through the half speed they converged in
+    # 204 + 242 and 292 + 155 (docs/measurements.md, half steps)
     result = _step(tr, config, x0, lam, float(seed["attrs"]["speed"]), config["solver"]["warm_halvings"],
                    limit)
     if result.success or not config["solver"]["warm_retry_restoration"]:
