@@ -1,4 +1,5 @@
 # Config validation, the sweep grid and the continuation input function.
+import math
 from pathlib import Path
 
 from snakemake.utils import validate
@@ -35,10 +36,14 @@ def previous_speed_solution(wildcards):
 
 
 def solve_runtime(wildcards):
-    """Minutes for a solve job: a cold seed tries every guessed stride period."""
+    """Minutes for a solve job: a cold seed tries every guessed stride period; a warm
+    step that fails, and each of its half steps, can take max_iter_warm iterations
+    (7 runs with warm_halvings 2), at 0.6 s per iteration, twice this machine's."""
     if wildcards.speed == SEED:
         return 60 * len(config["guess"]["stride_periods"])
-    return 60
+    solver = config["solver"]
+    runs = 2 ** (solver["warm_halvings"] + 1) - 1
+    return max(60, math.ceil(runs * solver["max_iter_warm"] * 0.6 / 60))
 
 
 def all_solutions():
