@@ -1,9 +1,8 @@
 """Choice among cold-solve guesses (gallop.solve.solve_cold): the lowest CoT that
 converged and passed the independent check wins, and the effort of every guess is
 counted; a failed warm step is retried in half steps of speed and, optionally, from a
-restoration phase. The staged
-solves are replaced by recorded outcomes; the real solves are exercised in
-test_solve.py."""
+restoration phase. The staged solves are replaced by recorded outcomes; the real
+solves are exercised in test_solve.py."""
 
 from types import SimpleNamespace
 
