@@ -84,6 +84,7 @@ def _last_success(seed, path):
 
 
 def cmd_solve(args):
+    from gallop.config import merge
     from gallop.gaits import get_gait
     from gallop.storage import read_solution
 
@@ -108,6 +109,12 @@ def cmd_solve(args):
                         "%.2f): not attempted", seed["attrs"]["speed"], gap,
                         config["solver"]["warm_gap_max"])
             attempt = False
+        elif failed and config["solver"]["warm_halvings"]:
+            # the intermediate speeds failed at every half step already, and a half of
+            # this step from the same seed would repeat those runs exactly (deterministic)
+            log.warning("stepping over failed speeds from %.2f m/s: no half steps",
+                        seed["attrs"]["speed"])
+            config = merge(config, {"solver": {"warm_halvings": 0}})
     from gallop.study import solve_to_file
 
     result = solve_to_file(config, gait, args.speed, args.out, seed, seed_path,

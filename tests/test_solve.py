@@ -3,6 +3,7 @@
 The solve runs once per session through the CLI (config/test.yaml's coarse grid).
 """
 
+import json
 import subprocess
 import sys
 
@@ -117,6 +118,22 @@ def test_chain_past_failures_gives_up_beyond_the_gap(solved, tmp_path):
     with h5py.File(out) as h5:
         assert not h5.attrs["success"] and h5.attrs["iterations"] == 0
         assert h5.attrs["warm_start"] == str(solved)  # the chain's nearest success
+
+
+def test_step_over_a_failed_speed_is_not_halved(solved, tmp_path):
+    """A step from the nearest success past a failed neighbour runs without half steps:
+    its first half would repeat the neighbour's failed run."""
+    def failed_at_2_1(h5):
+        h5.attrs["success"], h5.attrs["speed"] = False, 2.1
+        h5.attrs["solver_status"], h5.attrs["warm_start"] = "Maximum_Iterations_Exceeded", str(solved)
+    failed = _tampered(solved, tmp_path / "v2.10.h5", failed_at_2_1)
+    out = tmp_path / "v2.20.h5"
+    proc = gallop("solve", "--gait", "RG2", "--speed", "2.2", "--config", TEST_CONFIG,
+                  "--warm-start", str(failed), "--out", str(out))
+    assert "no half steps" in proc.stderr, proc.stderr
+    with h5py.File(out) as h5:
+        assert h5.attrs["warm_start"] == str(solved)
+        assert json.loads(h5.attrs["provenance"])["config"]["solver"]["warm_halvings"] == 0
 
 
 def test_mirror_is_marked_and_classified(solved, tmp_path):
