@@ -111,6 +111,10 @@ verify:
   periodicity: 1.0e-5
   cot_agreement: 0.02        # relative, quadrature vs stored CoT
   cot_interpolated: 0.03     # relative, CoT of the interpolated trajectory (64 samples per interval) vs stored
+  momentum: 1.0e-2           # relative to m g T: centroidal momentum change over a domain vs the
+                             # Simpson impulse of gravity and contact forces (converged points of
+                             # RGG, TGG from 0.5 to 4.2 m/s, 89 files: up to 2.1e-3, in the flights;
+                             # a 1 s flight on 5 intervals, TGG at 5 m/s: 0.85)
 
 validation:
   torso_speed: 5.0           # m/s, speed of the torso-motion figure

@@ -5,7 +5,7 @@ the file's provenance, and every check is recomputed from the stored arrays with
 pinocchio (rnea, crba, frame placements, Jacobians). The collocation rule checked is
 the transcription's own (Hermite-Simpson, separated form, nodes knot-mid-knot...).
 
-Public names: Check, verify_solution, format_checks.
+Public names: Check, verify_solution, format_checks, momentum_balance.
 """
 
 from dataclasses import dataclass
@@ -100,6 +100,53 @@ def _consistency(sol):
     return worst
 
 
+def momentum_balance(t, momentum, wrench, domain, weight, length):
+    """Worst centroidal momentum imbalance of a domain, relative to its weight impulse.
+
+    Over each domain the change of the centroidal momentum (linear N s, angular about
+    the COM N m s) must equal the impulse of gravity and the contact forces, integrated
+    by Simpson's rule on the Hermite-Simpson nodes (knot, mid, knot). Node-wise checks
+    cannot see a trajectory that satisfies the dynamics at every node but not between
+    them (a long domain on few intervals with the legs swinging: TGG at 5 m/s once
+    "converged" with a 1.0 s flight on 5 intervals in which the COM did not fall).
+
+    Parameters
+    ----------
+    t : (N,) s; momentum, wrench : (N, 6), linear then angular; domain : (N,)
+    weight : m g (N); length : m, scales the angular rows to the linear ones
+
+    Returns
+    -------
+    worst relative imbalance (-), and the domain where it occurs
+    """
+    worst, where = 0.0, 0
+    scale = np.r_[np.ones(3), np.full(3, 1.0 / length)]
+    for d in np.unique(domain):
+        idx = np.flatnonzero(domain == d)
+        i0, ic, i1 = idx[:-2:2], idx[1:-1:2], idx[2::2]
+        impulse = ((t[i1] - t[i0])[:, None] / 6 * (wrench[i0] + 4 * wrench[ic] + wrench[i1])).sum(0)
+        gap = np.abs(momentum[idx[-1]] - momentum[idx[0]] - impulse) * scale
+        rel = gap.max() / (weight * max(t[idx[-1]] - t[idx[0]], 1e-9))
+        if rel > worst:
+            worst, where = rel, int(d)
+    return worst, where
+
+
+def _centroidal(robot, sol, kin):
+    """Centroidal momentum and the external wrench about the COM at every node."""
+    model, data = robot.model, robot.model.createData()
+    n = len(sol["t"])
+    momentum, wrench = np.zeros((n, 6)), np.zeros((n, 6))
+    gravity = np.array([0.0, 0.0, -robot.mass * robot.gravity])
+    for i in range(n):
+        pin.computeCentroidalMomentum(model, data, sol["q"][i], sol["v"][i])
+        momentum[i], com = data.hg.vector, data.com[0]
+        f = sol["f"][i]
+        wrench[i, :3] = f.sum(0) + gravity
+        wrench[i, 3:] = np.cross(kin.p[i] - com, f).sum(0)
+    return momentum, wrench
+
+
 def _events(robot, sol, kin, mu):
     """Impact map at touchdowns, continuity at liftoffs; energy absorbed (J)."""
     data = robot.model.createData()
@@ -165,6 +212,10 @@ def verify_solution(sol, config):
                      f"worst at node {node}")]
     checks += _stance_feet(robot, sol, kin, tols)
     checks.append(_check("collocation consistency", _consistency(sol), tols["consistency"]))
+    imbalance, domain = momentum_balance(sol["t"], *_centroidal(robot, sol, kin), sol["domain"],
+                                         robot.mass * robot.gravity, config["model"]["hip_x"])
+    checks.append(_check("momentum balance over each domain (relative to m g T)", imbalance,
+                         tols["momentum"], f"worst in domain {domain}"))
     mu = config["bounds"]["friction"] / np.sqrt(2.0)
     dv, dq, dlam, lost, lift = _events(robot, sol, kin, mu)
     checks += [_check("impact map and event continuity (m/s)", dv, tols["impact"]),

@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 
 from gallop.config import REPO_ROOT
+from gallop.verify import momentum_balance
 
 TEST_CONFIG = str(REPO_ROOT / "config" / "test.yaml")
 
@@ -89,6 +90,29 @@ def test_moved_stance_velocity_fails(solved, tmp_path):
     assert proc.returncode == 1
     failed = " ".join(_failing(proc))
     assert "stance foot speed" in failed or "collocation consistency" in failed
+
+
+def _ballistic(momentum_at):
+    """Two 0.2 s domains of 2 Hermite-Simpson intervals under gravity alone (N = 10)."""
+    t = np.r_[np.linspace(0.0, 0.2, 5), np.linspace(0.2, 0.4, 5)]
+    weight = 12.454 * 9.81
+    wrench = np.zeros((10, 6))
+    wrench[:, 2] = -weight
+    return momentum_balance(t, momentum_at(t), wrench, np.repeat([0, 1], 5), weight, 0.183)
+
+
+def test_momentum_balance_of_a_falling_body():
+    def falling(t):
+        h = np.zeros((len(t), 6))
+        h[:, 2] = 12.454 * (1.0 - 9.81 * t)  # m (vz0 - g t), N s
+        return h
+    assert _ballistic(falling)[0] < 1e-12
+
+
+def test_momentum_balance_flags_a_flight_that_does_not_fall():
+    # the momentum of every node unchanged while gravity acts: the whole weight impulse
+    worst, domain = _ballistic(lambda t: np.zeros((len(t), 6)))
+    assert worst == pytest.approx(1.0) and domain == 0
 
 
 def test_warm_start_next_speed(solved, tmp_path):

@@ -152,7 +152,7 @@ properties:
     type: object
     additionalProperties: false
     required: [dynamics_residual, foot_height, foot_slip, foot_speed, consistency, impact,
-               force, limits, periodicity, cot_agreement, cot_interpolated]
+               force, limits, periodicity, cot_agreement, cot_interpolated, momentum]
     properties:
       dynamics_residual: {$ref: "#/definitions/pos"}
       foot_height: {$ref: "#/definitions/pos"}
@@ -165,6 +165,7 @@ properties:
       periodicity: {$ref: "#/definitions/pos"}
       cot_agreement: {$ref: "#/definitions/pos"}
       cot_interpolated: {$ref: "#/definitions/pos"}
+      momentum: {$ref: "#/definitions/pos"}
   validation:
     type: object
     additionalProperties: false
