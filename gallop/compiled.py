@@ -14,7 +14,7 @@ into a shared library named by a hash of the model and CasADi's version, and map
 over the nodes by the transcription. With compile off, the same SX functions are
 used uncompiled.
 
-Public names: NODE_OUT, NodeFunctions, node_functions.
+Public names: NODE_OUT, NodeFunctions, node_functions, compile_library.
 """
 
 import hashlib
@@ -87,15 +87,15 @@ def _with_cse(fun):
     return ca.Function(fun.name(), args, outs, fun.name_in(), fun.name_out())
 
 
-def _compile(node, hess, library):
-    """Generate C for node, its Jacobian and reverse derivative, and hess; gcc it to `library`."""
+def compile_library(functions, library):
+    """Generate C for SX `functions` (common subexpressions merged) and gcc it to `library`."""
     library.parent.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(dir=library.parent) as tmp:
         cwd = os.getcwd()
         os.chdir(tmp)  # CasADi writes generated files into the working directory
         try:
             cg = ca.CodeGenerator("gallop_nlp.c")
-            for f in (node, node.jacobian(), node.reverse(1), hess):
+            for f in functions:
                 cg.add(_with_cse(f))
             cg.generate()
         finally:
@@ -114,7 +114,7 @@ def node_functions(robot, dyn, compile=True, cache_dir=".gallop-cache"):
     library = Path(cache_dir).resolve() / f"gallop_nlp_{_model_key(robot)}.so"
     if not library.exists():
         log.info("compiling NLP functions into %s", library)
-        _compile(node, hess, library)
+        compile_library([node, node.jacobian(), node.reverse(1), hess], library)
     # impact is evaluated at 4 events only; CasADi's virtual machine is fast enough there
     return NodeFunctions(ca.external("gallop_node", str(library)),
                          ca.external("gallop_node_hess", str(library)), impact)
