@@ -147,23 +147,44 @@ def _combine(first, second):
     return second
 
 
-def _cold_stages(tr, config, period, cot_max_iter=None):
-    """Squared-torque stage, then CoT stage, from the generated guess.
+def _torque_then_cot(tr, config, traj, torque_max_iter, cot_max_iter, cot_from_solution=False):
+    """Squared-torque stage from the trajectory `traj`, then the CoT stage from its end.
 
     The torque stage runs without power slacks, which it leaves loose for the barrier
     to wander in (TG2, RG2 on 3/2: 800 to 1052 iterations with them, 35 to 70 without).
     """
     from gallop.transcription import build_nlp
 
-    guess = guess_trajectory(tr.robot, tr.gait, tr.speed, tr.intervals, config["guess"], period)
     plain = tr
     if tr.slack_abs:
         plain = build_nlp(tr.robot, tr.funcs, tr.gait, tr.speed,
                           dict(config, objective=dict(config["objective"], power_abs="smooth")))
-    first = _run(plain, "torque", plain.pack(guess), config["solver"], config["solver"]["max_iter"])
+    first = _run(plain, "torque", plain.pack(traj), config["solver"], torque_max_iter)
     x0 = tr.pack(plain.unpack(first.x)) if plain is not tr else first.x
-    return _combine(first, _run(tr, "cot", x0, config["solver"],
-                                cot_max_iter or config["solver"]["max_iter"]))
+    return _combine(first, _run(tr, "cot", x0, config["solver"], cot_max_iter,
+                                from_solution=cot_from_solution))
+
+
+def _cold_stages(tr, config, period, cot_max_iter=None):
+    """Squared-torque stage, then CoT stage, from the generated guess of `period`."""
+    guess = guess_trajectory(tr.robot, tr.gait, tr.speed, tr.intervals, config["guess"], period)
+    return _torque_then_cot(tr, config, guess, config["solver"]["max_iter"],
+                            cot_max_iter or config["solver"]["max_iter"])
+
+
+def _torque_restart(tr, config, x0):
+    """The target speed solved afresh from the neighbour's point `x0`: the squared-torque
+    stage, then the CoT stage from its end, as from a guess but without multipliers.
+
+    Measured at TGG's upward chain end: 4.0 -> 4.1 m/s failed directly, in halves and in
+    quarters (3,659 iterations) and with the filter line search; from 4.0 m/s the
+    torque stage converged in 184 iterations and the CoT stage in 879, CoT 0.376
+    against the chain's 0.416 at 4.0 m/s: another basin, which the chain had missed.
+    """
+    limit = config["solver"]["max_iter_warm"]
+    result = _torque_then_cot(tr, config, tr.unpack(x0), limit, limit, cot_from_solution=True)
+    result.stages = [(f"restart from the torque stage: {name}", *rest) for name, *rest in result.stages]
+    return result
 
 
 def _coarse_stage(tr, config, period):
@@ -289,7 +310,8 @@ def solve_warm(tr, config, seed):
     """CoT-stage solve warm-started from `seed` (a dict of gallop.storage.read_solution).
 
     A failed step is retried in halves (`solver.warm_halvings`), then, if
-    `solver.warm_retry_restoration`, once from Ipopt's restoration phase.
+    `solver.warm_torque_restart`, from the squared-torque stage at the target speed,
+    then, if `solver.warm_retry_restoration`, once from Ipopt's restoration phase.
     """
     x0, lam = warm_start_vector(tr, seed)
     # a seed on another grid is resampled without multipliers: a weaker start, which
@@ -300,6 +322,9 @@ def solve_warm(tr, config, seed):
     # 204 + 242 and 292 + 155 (docs/measurements.md, half steps)
     result = _step(tr, config, x0, lam, float(seed["attrs"]["speed"]), config["solver"]["warm_halvings"],
                    limit)
+    if not result.success and config["solver"]["warm_torque_restart"]:
+        log.info("warm step failed (%s); restarting from the squared-torque stage", result.status)
+        result = _combine(result, _torque_restart(tr, config, x0))
     if result.success or not config["solver"]["warm_retry_restoration"]:
         return result
     # Measured at 2.0 -> 2.1 m/s with the filter line search: RG0 stopped at 1000

@@ -79,7 +79,7 @@ def test_failed_warm_step_is_retried_from_restoration(monkeypatch, first_ok, ret
     monkeypatch.setattr(solve, "_run", run)
     monkeypatch.setattr(solve, "warm_start_vector", lambda tr, seed: (np.zeros(1), (np.zeros(1),) * 2))
     config = {"solver": {"max_iter_warm": 100, "max_iter": 300, "warm_halvings": 0,
-                         "warm_retry_restoration": retry_enabled}}
+                         "warm_torque_restart": False, "warm_retry_restoration": retry_enabled}}
     result = solve.solve_warm(SimpleNamespace(speed=2.1), config, seed={"attrs": {"speed": 2.0}})
     assert seen == calls
     assert result.success == (first_ok or retry_enabled)
@@ -121,7 +121,7 @@ def test_failed_warm_step_is_retried_in_half_steps(monkeypatch, reach, halvings,
     monkeypatch.setattr(solve, "warm_start_vector",
                         lambda tr, seed: (np.array([seed["attrs"]["speed"]]), (np.zeros(1),) * 2))
     config = {"solver": {"max_iter_warm": 100, "max_iter": 300, "warm_halvings": halvings,
-                         "warm_retry_restoration": False}}
+                         "warm_torque_restart": False, "warm_retry_restoration": False}}
     result = solve.solve_warm(SimpleNamespace(speed=2.1), config, seed={"attrs": {"speed": 2.0}})
     assert [(start, round(target, 3)) for start, target, _ in log] == path
     assert all(with_lam for *_, with_lam in log)  # each half starts from the last with its multipliers
@@ -132,6 +132,39 @@ def test_failed_warm_step_is_retried_in_half_steps(monkeypatch, reach, halvings,
         assert result.x[0] == 2.1 and result.stages[-1][0].endswith("-> 2.100 m/s")
 
 
+@pytest.mark.parametrize("restart_ok, enabled", [(True, True), (False, True), (True, False)])
+def test_failed_half_steps_restart_from_the_torque_stage(monkeypatch, restart_ok, enabled):
+    # after the step and its halves failed: the squared-torque stage at the target speed
+    # from the neighbour's point (no multipliers), then the CoT stage from its end
+    log = []
+
+    def run(tr, stage, x0, solver_cfg, max_iter, lam=None, restoration_start=False,
+            from_solution=False):
+        log.append((stage, tr.speed, lam is not None, from_solution, float(x0[0])))
+        ok = stage == "torque" or (lam is None and restart_ok)
+        result = _result(ok, "Solve_Succeeded" if ok else "Maximum_Iterations_Exceeded", 0.2, 100)
+        result.x = np.array([7.0 if stage == "torque" else x0[0]])
+        result.stages = [(stage, *result.stages[0][1:])]
+        return result
+
+    monkeypatch.setattr(solve, "_run", run)
+    monkeypatch.setattr(solve, "_at_speed", lambda tr, speed, config: SimpleNamespace(speed=speed))
+    monkeypatch.setattr(solve, "warm_start_vector",
+                        lambda tr, seed: (np.array([seed["attrs"]["speed"]]), (np.zeros(1),) * 2))
+    tr = SimpleNamespace(speed=2.1, slack_abs=False, unpack=lambda x: x, pack=lambda traj: traj)
+    config = {"solver": {"max_iter_warm": 100, "max_iter": 300, "warm_halvings": 1,
+                         "warm_torque_restart": enabled, "warm_retry_restoration": False}}
+    result = solve.solve_warm(tr, config, seed={"attrs": {"speed": 2.0}})
+    steps = [("cot", 2.1, True, False, 2.0), ("cot", 2.05, True, False, 2.0)]
+    restart = [("torque", 2.1, False, False, 2.0), ("cot", 2.1, False, True, 7.0)]
+    assert log == steps + (restart if enabled else [])
+    assert result.success == (enabled and restart_ok)
+    assert result.iterations == 100 * len(log)
+    if enabled:
+        assert [s[0] for s in result.stages[-2:]] == ["restart from the torque stage: torque",
+                                                      "restart from the torque stage: cot"]
+
+
 def test_a_seed_at_the_same_speed_is_not_halved(monkeypatch):
     # the mesh check re-solves a seed at its own speed on another grid: halving that
     # step would repeat the same failed solve
@@ -139,7 +172,7 @@ def test_a_seed_at_the_same_speed_is_not_halved(monkeypatch):
     monkeypatch.setattr(solve, "_run", _speed_limited_run(-1.0, log))  # never converges
     monkeypatch.setattr(solve, "warm_start_vector", lambda tr, seed: (np.array([2.0]), None))
     config = {"solver": {"max_iter_warm": 100, "max_iter": 300, "warm_halvings": 1,
-                         "warm_retry_restoration": False}}
+                         "warm_torque_restart": False, "warm_retry_restoration": False}}
     result = solve.solve_warm(SimpleNamespace(speed=2.0), config, seed={"attrs": {"speed": 2.0}})
     assert len(log) == 1 and not result.success
 

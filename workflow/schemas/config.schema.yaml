@@ -127,7 +127,7 @@ properties:
   solver:
     type: object
     additionalProperties: false
-    required: [tol, constr_viol_tol, max_iter, max_iter_warm, max_iter_coarse, warm_halvings, warm_retry_restoration, warm_gap_max, warm_bound_push, refine_bound_push, linear_solver, objective_scale, mu_strategy, line_search_cold, line_search_warm,
+    required: [tol, constr_viol_tol, max_iter, max_iter_warm, max_iter_coarse, warm_halvings, warm_torque_restart, warm_retry_restoration, warm_gap_max, warm_bound_push, refine_bound_push, linear_solver, objective_scale, mu_strategy, line_search_cold, line_search_warm,
                print_level, compile, cache_dir]
     properties:
       tol: {$ref: "#/definitions/pos"}
@@ -136,6 +136,7 @@ properties:
       max_iter_warm: {type: integer, minimum: 1}
       max_iter_coarse: {type: integer, minimum: 1, description: "CoT stage on guess.coarse_grid"}
       warm_halvings: {type: integer, minimum: 0, description: "a failed warm step is retried as two half steps of speed (each from the one before), recursively this deep; 0: no retry"}
+      warm_torque_restart: {type: boolean, description: "after its half steps, solve a failed warm step afresh from the squared-torque stage at the neighbour's point"}
       warm_retry_restoration: {type: boolean, description: "retry a failed warm step from Ipopt's restoration phase"}
       warm_gap_max: {type: number, minimum: 0, description: "m/s; after a failed neighbour, a warm step whose nearest converged speed is farther than this is recorded as Not_Attempted instead of solved"}
       warm_bound_push: {type: number, exclusiveMinimum: 0, maximum: 0.1, description: "Ipopt warm_start_bound_push, _mult_bound_push and _slack_bound_push of a warm step"}
