@@ -81,7 +81,7 @@ solver:
                              # quarters the sixth (RGG 3.05 -> 3.075 -> 3.1: 223 + 202)
   warm_torque_restart: true  # then from the squared-torque stage at the target speed, started at the
                              # neighbour's point, and the CoT stage from there: TGG 4.0 -> 4.1 m/s
-                             # failed in halves and quarters, converged so (184 + 879 iterations)
+                             # failed in halves and quarters, converged so (170 + 624 iterations)
                              # at CoT 0.376, below the chain's 0.416 at 4.0 m/s
   warm_retry_restoration: false  # then once from Ipopt's restoration phase: with the penalty line
                                  # search none of three such retries converged (1000 iterations each)

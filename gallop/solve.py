@@ -178,7 +178,7 @@ def _torque_restart(tr, config, x0):
 
     Measured at TGG's upward chain end: 4.0 -> 4.1 m/s failed directly, in halves and in
     quarters (3,659 iterations) and with the filter line search; from 4.0 m/s the
-    torque stage converged in 184 iterations and the CoT stage in 879, CoT 0.376
+    torque stage converged in 170 iterations and the CoT stage in 624, CoT 0.376
     against the chain's 0.416 at 4.0 m/s: another basin, which the chain had missed.
     """
     limit = config["solver"]["max_iter_warm"]
