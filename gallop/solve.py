@@ -6,8 +6,9 @@ in the form of `objective.power_abs`, plus a small torque regulariser), first on
 `guess.stride_periods` is tried and the lowest-CoT verified result kept.
 Warm: the CoT stage from a stored neighbour (primal and multipliers when the grids
 match, resampled per domain otherwise); a failed warm step is retried in two half
-steps of speed (`solver.warm_halvings`) and, optionally, from Ipopt's restoration
-phase (`solver.warm_retry_restoration`).
+steps of speed (`solver.warm_halvings`), then from the squared-torque stage at the
+target speed (`solver.warm_torque_restart`) and, optionally, from Ipopt's
+restoration phase (`solver.warm_retry_restoration`).
 
 Public names: SolveResult, ipopt_options, solve_cold, solve_warm, not_attempted,
 warm_start_vector.

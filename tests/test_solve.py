@@ -127,13 +127,18 @@ def test_warm_start_next_speed(solved, tmp_path):
     assert gallop("verify", str(out)).returncode == 0
 
 
-def test_chain_past_failures_gives_up_beyond_the_gap(solved, tmp_path):
-    """After a failed neighbour, a step 0.5 m/s from the last converged speed (more than
-    solver.warm_gap_max) is recorded as Not_Attempted, not solved; exit 3."""
+def _failed_neighbour(solved, tmp_path):
+    """The solved 2.0 m/s file relabelled as a failed 2.1 m/s step warm-started from it."""
     def failed_at_2_1(h5):
         h5.attrs["success"], h5.attrs["speed"] = False, 2.1
         h5.attrs["solver_status"], h5.attrs["warm_start"] = "Maximum_Iterations_Exceeded", str(solved)
-    failed = _tampered(solved, tmp_path / "v2.10.h5", failed_at_2_1)
+    return _tampered(solved, tmp_path / "v2.10.h5", failed_at_2_1)
+
+
+def test_chain_past_failures_gives_up_beyond_the_gap(solved, tmp_path):
+    """After a failed neighbour, a step 0.5 m/s from the last converged speed (more than
+    solver.warm_gap_max) is recorded as Not_Attempted, not solved; exit 3."""
+    failed = _failed_neighbour(solved, tmp_path)
     out = tmp_path / "v2.50.h5"
     proc = gallop("solve", "--gait", "RG2", "--speed", "2.5", "--config", TEST_CONFIG,
                   "--warm-start", str(failed), "--out", str(out))
@@ -147,10 +152,7 @@ def test_chain_past_failures_gives_up_beyond_the_gap(solved, tmp_path):
 def test_step_over_a_failed_speed_is_not_halved(solved, tmp_path):
     """A step from the nearest success past a failed neighbour runs without half steps:
     its first half would repeat the neighbour's failed run."""
-    def failed_at_2_1(h5):
-        h5.attrs["success"], h5.attrs["speed"] = False, 2.1
-        h5.attrs["solver_status"], h5.attrs["warm_start"] = "Maximum_Iterations_Exceeded", str(solved)
-    failed = _tampered(solved, tmp_path / "v2.10.h5", failed_at_2_1)
+    failed = _failed_neighbour(solved, tmp_path)
     out = tmp_path / "v2.20.h5"
     proc = gallop("solve", "--gait", "RG2", "--speed", "2.2", "--config", TEST_CONFIG,
                   "--warm-start", str(failed), "--out", str(out))
