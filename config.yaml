@@ -38,7 +38,10 @@ bounds:
   thigh_deg: [-60.0, 120.0]
   calf_deg: [-120.0, -52.5]
   base_speed: 15.0           # m/s and rad/s, |rates| of the base coordinates
-  acceleration: 600.0        # m/s^2 and rad/s^2, |a| of every coordinate
+  acceleration: 10000.0      # m/s^2 and rad/s^2, |a| of every coordinate: a box for the solver, not a
+                             # robot limit (SPEC 3 has none; torques limit accelerations). 600 bound
+                             # 90 joint entries of RGG's 2 m/s seed and 431 of TGG's 4.2 m/s point;
+                             # lifted, RGG at 2 m/s went from CoT 0.2070 to 0.1952 (calf |a| 1967)
   domain_duration: [0.03, 1.0]   # s
   friction: 0.6              # Coulomb coefficient; the pyramid uses friction / sqrt(2)
   clearance_stance: 0.02     # m, swing foot above the ground at mid-domain in stance domains
