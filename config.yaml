@@ -122,6 +122,9 @@ verify:
                              # Simpson impulse of gravity and contact forces (converged points of
                              # RGG, TGG from 0.5 to 4.2 m/s, 89 files: up to 2.1e-3, in the flights;
                              # a 1 s flight on 5 intervals, TGG at 5 m/s: 0.85)
+  solver_box: 0.99           # largest fraction of bounds.acceleration and bounds.base_speed a solution
+                             # may reach: boxes for the solver, not robot limits (RGG's 2 m/s seed
+                             # with 1e4: 0.20)
 
 validation:
   torso_speed: 5.0           # m/s, speed of the torso-motion figure

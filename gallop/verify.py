@@ -5,7 +5,7 @@ the file's provenance, and every check is recomputed from the stored arrays with
 pinocchio (rnea, crba, frame placements, Jacobians). The collocation rule checked is
 the transcription's own (Hermite-Simpson, separated form, nodes knot-mid-knot...).
 
-Public names: Check, verify_solution, format_checks, momentum_balance.
+Public names: Check, verify_solution, format_checks, momentum_balance, solver_box_reach.
 """
 
 from dataclasses import dataclass
@@ -193,6 +193,18 @@ def _forces_and_limits(robot, sol, mu):
     return force, max(0.0, tau.max(), speed.max(), pos.max())
 
 
+def solver_box_reach(sol, bounds):
+    """Largest fraction of the solver's own boxes a solution reaches (1 = on the box).
+
+    `bounds.acceleration` (every coordinate) and `bounds.base_speed` (the base's rates)
+    are boxes for the solver, not limits of the robot (SPEC 3 has none): a solution
+    pressing on them is shaped by them, as 600 rad/s^2 once shaped the whole sweep.
+    """
+    acc = np.abs(sol["a"]).max() / bounds["acceleration"]
+    base = np.abs(sol["v"][:, :6]).max() / bounds["base_speed"]
+    return float(max(acc, base))
+
+
 def verify_solution(sol, config):
     """Run every check on a solution dict (gallop.storage.read_solution).
 
@@ -224,7 +236,9 @@ def verify_solution(sol, config):
                _check("liftoff force zero (N)", lift, tols["force"])]
     force, limits = _forces_and_limits(robot, sol, mu)
     checks += [_check("unilateral forces and friction pyramid (N)", force, tols["force"]),
-               _check("torque, speed and joint limits (relative)", limits, tols["limits"])]
+               _check("torque, speed and joint limits (relative)", limits, tols["limits"]),
+               _check("solver boxes not reached (accelerations, base rates; fraction)",
+                      solver_box_reach(sol, config["bounds"]), tols["solver_box"])]
     t, q = sol["t"], sol["q"]
     distance, period = q[-1, 0] - q[0, 0], t[-1] - t[0]
     speed = float(sol["attrs"]["speed"])

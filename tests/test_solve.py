@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from gallop.config import REPO_ROOT
-from gallop.verify import momentum_balance
+from gallop.verify import momentum_balance, solver_box_reach
 
 TEST_CONFIG = str(REPO_ROOT / "config" / "test.yaml")
 
@@ -90,6 +90,29 @@ def test_moved_stance_velocity_fails(solved, tmp_path):
     assert proc.returncode == 1
     failed = " ".join(_failing(proc))
     assert "stance foot speed" in failed or "collocation consistency" in failed
+
+
+def test_solution_on_a_solver_box_fails(solved, tmp_path):
+    """Shrink the stored acceleration box onto the solution's largest |a|: only the
+    solver-box check fails, as for the sweep that 600 rad/s^2 had shaped."""
+    def edit(h5):
+        prov = json.loads(h5.attrs["provenance"])
+        prov["config"]["bounds"]["acceleration"] = float(np.abs(h5["a"][()]).max())
+        h5.attrs["provenance"] = json.dumps(prov)
+    proc = gallop("verify", str(_tampered(solved, tmp_path / "box.h5", edit)))
+    assert proc.returncode == 1
+    assert [line.split(":")[0] for line in _failing(proc)] == [
+        "FAIL solver boxes not reached (accelerations, base rates; fraction)",
+        f"FAIL (1 checks) {tmp_path / 'box.h5'}"]
+
+
+def test_solver_box_reach_takes_the_larger_fraction():
+    a, v = np.zeros((3, 18)), np.zeros((3, 18))
+    a[1, 9], v[2, 0] = -300.0, 6.0
+    bounds = {"acceleration": 1000.0, "base_speed": 15.0}
+    assert solver_box_reach({"a": a, "v": v}, bounds) == pytest.approx(0.4)
+    v[2, 0], v[0, 9] = 1.0, 20.0  # a joint's rate is the robot's limit, not a solver box
+    assert solver_box_reach({"a": a, "v": v}, bounds) == pytest.approx(0.3)
 
 
 def _ballistic(momentum_at):

@@ -153,7 +153,8 @@ properties:
     type: object
     additionalProperties: false
     required: [dynamics_residual, foot_height, foot_slip, foot_speed, consistency, impact,
-               force, limits, periodicity, cot_agreement, cot_interpolated, momentum]
+               force, limits, periodicity, cot_agreement, cot_interpolated, momentum,
+               solver_box]
     properties:
       dynamics_residual: {$ref: "#/definitions/pos"}
       foot_height: {$ref: "#/definitions/pos"}
@@ -167,6 +168,7 @@ properties:
       cot_agreement: {$ref: "#/definitions/pos"}
       cot_interpolated: {$ref: "#/definitions/pos"}
       momentum: {$ref: "#/definitions/pos"}
+      solver_box: {$ref: "#/definitions/pos", description: "fraction of the solver-only boxes"}
   validation:
     type: object
     additionalProperties: false
