@@ -41,7 +41,8 @@ bounds:
   acceleration: 10000.0      # m/s^2 and rad/s^2, |a| of every coordinate: a box for the solver, not a
                              # robot limit (SPEC 3 has none; torques limit accelerations). 600 bound
                              # 90 joint entries of RGG's 2 m/s seed and 431 of TGG's 4.2 m/s point;
-                             # lifted, RGG at 2 m/s went from CoT 0.2070 to 0.1952 (calf |a| 1967)
+                             # lifted, the 8 seeds' CoT fell by 4 to 18% (RGG 0.2070 -> 0.1952), their
+                             # calves reaching 5,000 to 8,400 at single nodes next to the events
   domain_duration: [0.03, 1.0]   # s
   friction: 0.6              # Coulomb coefficient; the pyramid uses friction / sqrt(2)
   clearance_stance: 0.02     # m, swing foot above the ground at mid-domain in stance domains
@@ -123,8 +124,8 @@ verify:
                              # RGG, TGG from 0.5 to 4.2 m/s, 89 files: up to 2.1e-3, in the flights;
                              # a 1 s flight on 5 intervals, TGG at 5 m/s: 0.85)
   solver_box: 0.99           # largest fraction of bounds.acceleration and bounds.base_speed a solution
-                             # may reach: boxes for the solver, not robot limits (RGG's 2 m/s seed
-                             # with 1e4: 0.20)
+                             # may reach: boxes for the solver, not robot limits (the 8 seeds of
+                             # 2026-12-16 with 1e4: up to 0.84, RGE)
 
 validation:
   torso_speed: 5.0           # m/s, speed of the torso-motion figure
