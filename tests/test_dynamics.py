@@ -55,3 +55,29 @@ def test_residual_includes_contact_forces(robot, dynamics, states):
             expected -= J[:3].T @ f[3 * i:3 * i + 3]
         got = np.array(dynamics.residual(q, v, a, u, f)).ravel()
         assert np.abs(got - expected).max() < 1e-9
+
+
+def test_node_function_equals_pinocchio(robot, dynamics, states):
+    """The NLP's node function (gallop.compiled: residual, foot acceleration, position,
+    velocity stacked as NODE_OUT says) gives pinocchio's numbers, at any base pose."""
+    from gallop.compiled import NODE_OUT, node_functions
+
+    node = node_functions(robot, dynamics, compile=False).node
+    model, data, lwa = robot.model, robot.model.createData(), pin.LOCAL_WORLD_ALIGNED
+    rng = np.random.default_rng(11)
+    for q, v, a, u, f in states:
+        q = np.r_[rng.uniform(-5, 5, 3), rng.uniform(-np.pi, np.pi), q[4:]]
+        out = np.array(node(np.concatenate([q, v, a, u, f]))).ravel()
+        pin.forwardKinematics(model, data, q, v, a)
+        pin.computeJointJacobians(model, data, q)
+        pin.updateFramePlacements(model, data)
+        expected = pin.rnea(model, data, q, v, a) - np.concatenate([np.zeros(6), u])
+        for i, foot in enumerate(FEET):
+            fid, k = robot.foot_frame_ids[foot], slice(3 * i, 3 * i + 3)
+            expected -= pin.getFrameJacobian(model, data, fid, lwa)[:3].T @ f[k]
+            vel = pin.getFrameVelocity(model, data, fid, lwa).linear
+            acc = pin.getFrameClassicalAcceleration(model, data, fid, lwa).linear
+            assert np.abs(out[NODE_OUT["foot_pos"]][k] - data.oMf[fid].translation).max() < 1e-9
+            assert np.abs(out[NODE_OUT["foot_vel"]][k] - vel).max() < 1e-9
+            assert np.abs(out[NODE_OUT["foot_acc"]][k] - acc).max() < 1e-9
+        assert np.abs(out[NODE_OUT["residual"]] - expected).max() < 1e-9
