@@ -5,10 +5,11 @@ in the form of `objective.power_abs`, plus a small torque regulariser), first on
 `guess.coarse_grid` and then on the study's grid; each guessed stride period in
 `guess.stride_periods` is tried and the lowest-CoT verified result kept.
 Warm: the CoT stage from a stored neighbour (primal and multipliers when the grids
-match, resampled per domain otherwise); a failed warm step is retried in two half
-steps of speed (`solver.warm_halvings`), then from the squared-torque stage at the
-target speed (`solver.warm_torque_restart`) and, optionally, from Ipopt's
-restoration phase (`solver.warm_retry_restoration`).
+match, resampled per domain otherwise); a failed warm step (not converged, or
+rejected by the caller's check) is retried with the filter line search
+(`solver.warm_retry_filter`), in two half steps of speed (`solver.warm_halvings`),
+then from the squared-torque stage at the target speed (`solver.warm_torque_restart`)
+and, optionally, from Ipopt's restoration phase (`solver.warm_retry_restoration`).
 
 Public names: SolveResult, ipopt_options, solve_cold, solve_warm, not_attempted,
 warm_start_vector.
@@ -297,9 +298,15 @@ def _step(tr, config, x0, lam, from_speed, halvings, limit):
     result.stages = [(f"warm step {from_speed:.3f} -> {tr.speed:.3f} m/s", *result.stages[0][1:])]
     if result.success or halvings == 0 or abs(tr.speed - from_speed) < 1e-9:
         return result  # at the same speed (a seed from another grid) a half step repeats it
+    return _combine(result, _halves(tr, config, x0, lam, from_speed, halvings, limit))
+
+
+def _halves(tr, config, x0, lam, from_speed, halvings, limit):
+    """The step from `from_speed` to tr's speed as two half steps (each halved again
+    when it fails, `halvings` deep in all)."""
     mid = _at_speed(tr, 0.5 * (from_speed + tr.speed), config)
-    log.info("warm step failed (%s); retrying in two halves through %.3f m/s", result.status, mid.speed)
-    half = _combine(result, _step(mid, config, x0, lam, from_speed, halvings - 1, limit))
+    log.info("retrying in two halves through %.3f m/s", mid.speed)
+    half = _step(mid, config, x0, lam, from_speed, halvings - 1, limit)
     if not half.success:
         return half
     rest = _step(tr, config, half.x, (half.lam_x, half.lam_g), mid.speed, halvings - 1,
@@ -307,32 +314,73 @@ def _step(tr, config, x0, lam, from_speed, halvings, limit):
     return _combine(half, rest)
 
 
-def solve_warm(tr, config, seed):
+def solve_warm(tr, config, seed, accept=None):
     """CoT-stage solve warm-started from `seed` (a dict of gallop.storage.read_solution).
 
-    A failed step is retried in halves (`solver.warm_halvings`), then, if
+    A failed step is retried once with the filter line search
+    (`solver.warm_retry_filter`), then in halves (`solver.warm_halvings`), then, if
     `solver.warm_torque_restart`, from the squared-torque stage at the target speed,
     then, if `solver.warm_retry_restoration`, once from Ipopt's restoration phase.
+
+    Parameters
+    ----------
+    accept : callable(SolveResult) -> bool, optional
+        Independent check of a converged result (e.g. verify): a rejected one counts
+        as a failure for the retries, and is returned only if no retry does better.
     """
+    solver_cfg = config["solver"]
     x0, lam = warm_start_vector(tr, seed)
+    from_speed = float(seed["attrs"]["speed"])
+    moves = abs(tr.speed - from_speed) > 1e-9  # not a seed re-solved on another grid
     # a seed on another grid is resampled without multipliers: a weaker start, which
     # gets the cold limit (TGE refined onto 20/10 stopped at max_iter_warm, 1000)
-    limit = config["solver"]["max_iter_warm" if lam is not None else "max_iter"]
-    # RGG 1.1 -> 1.0 and TGG 2.0 -> 1.9 m/s failed at 1000 iterations and again at
-    # 1000 from the restoration start; through the half speed they converged in
-    # 204 + 242 and 292 + 155 (docs/measurements.md, half steps)
-    result = _step(tr, config, x0, lam, float(seed["attrs"]["speed"]), config["solver"]["warm_halvings"],
-                   limit)
-    if not result.success and config["solver"]["warm_torque_restart"]:
+    limit = solver_cfg["max_iter_warm" if lam is not None else "max_iter"]
+    rejected = []
+
+    def ok(result):
+        good = result.success and (accept is None or accept(result))
+        if result.success and not good:
+            log.warning("warm step converged but was rejected (%s)", result.status)
+            rejected.append(result)
+        return good
+
+    result = _step(tr, config, x0, lam, from_speed, 0, limit)
+    good = ok(result)
+    if not good and moves and solver_cfg["warm_retry_filter"]:
+        # RG2 2.0 -> 2.1 m/s stopped at 1000 iterations with the penalty line search;
+        # with the filter it converged in 622 (CoT 0.1945), where halves and the torque
+        # restart took 4322 and landed at 0.2200 (docs/measurements.md)
+        log.info("warm step failed (%s); retrying with the filter line search", result.status)
+        filtered = dict(config, solver=dict(solver_cfg, line_search_warm="filter"))
+        retry = _step(tr, filtered, x0, lam, from_speed, 0, limit)
+        retry.stages = [(f"{retry.stages[0][0]} (filter line search)", *retry.stages[0][1:])]
+        result = _combine(result, retry)
+        good = ok(result)
+    if not good and moves and solver_cfg["warm_halvings"] > 0:
+        # RGG 1.1 -> 1.0 and TGG 2.0 -> 1.9 m/s failed at 1000 iterations and again at
+        # 1000 from the restoration start; through the half speed they converged in
+        # 204 + 242 and 292 + 155 (docs/measurements.md, half steps)
+        log.info("warm step failed (%s)", result.status)
+        result = _combine(result, _halves(tr, config, x0, lam, from_speed,
+                                          solver_cfg["warm_halvings"], limit))
+        good = ok(result)
+    if not good and solver_cfg["warm_torque_restart"]:
         log.info("warm step failed (%s); restarting from the squared-torque stage", result.status)
         result = _combine(result, _torque_restart(tr, config, x0))
-    if result.success or not config["solver"]["warm_retry_restoration"]:
-        return result
-    # Measured at 2.0 -> 2.1 m/s with the filter line search: RG0 stopped at 1000
-    # iterations from the plain start and converged in 555 from a restoration start;
-    # with the penalty line search none of three such retries converged
-    log.info("warm start failed (%s); retrying from a restoration phase", result.status)
-    retry = _run(tr, "cot", x0, config["solver"], limit, lam, restoration_start=True,
-                 from_solution=lam is None)
-    retry.stages = [(f"{retry.stages[0][0]} (restoration start)", *retry.stages[0][1:])]
-    return _combine(result, retry)
+        good = ok(result)
+    if not good and solver_cfg["warm_retry_restoration"]:
+        # Measured at 2.0 -> 2.1 m/s with the filter line search: RG0 stopped at 1000
+        # iterations from the plain start and converged in 555 from a restoration start;
+        # with the penalty line search none of three such retries converged
+        log.info("warm start failed (%s); retrying from a restoration phase", result.status)
+        retry = _run(tr, "cot", x0, solver_cfg, limit, lam, restoration_start=True,
+                     from_solution=lam is None)
+        retry.stages = [(f"{retry.stages[0][0]} (restoration start)", *retry.stages[0][1:])]
+        result = _combine(result, retry)
+        good = ok(result)
+    if not good and rejected:  # a rejected convergence beats none
+        best = min(rejected, key=lambda r: r.cot)
+        best.iterations, best.solve_time_s, best.stages = (result.iterations, result.solve_time_s,
+                                                           result.stages)
+        result = best
+    return result

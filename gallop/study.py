@@ -71,7 +71,7 @@ def solve_to_file(config, gait, speed, out, seed=None, seed_path=None, provenanc
     elif not attempt:
         result = not_attempted(tr, seed)
     else:
-        result = solve_warm(tr, config, seed)
+        result = solve_warm(tr, config, seed, accept=_verified(tr, config, provenance))
     provenance = dict(provenance or {}, stages=result.stages)
     record = solution_record(tr, result, {"warm_start": str(seed_path) if seed_path else "cold",
                                           "provenance": provenance})

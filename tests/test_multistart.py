@@ -78,7 +78,7 @@ def test_failed_warm_step_is_retried_from_restoration(monkeypatch, first_ok, ret
 
     monkeypatch.setattr(solve, "_run", run)
     monkeypatch.setattr(solve, "warm_start_vector", lambda tr, seed: (np.zeros(1), (np.zeros(1),) * 2))
-    config = {"solver": {"max_iter_warm": 100, "max_iter": 300, "warm_halvings": 0,
+    config = {"solver": {"max_iter_warm": 100, "max_iter": 300, "warm_halvings": 0, "warm_retry_filter": False,
                          "warm_torque_restart": False, "warm_retry_restoration": retry_enabled}}
     result = solve.solve_warm(SimpleNamespace(speed=2.1), config, seed={"attrs": {"speed": 2.0}})
     assert seen == calls
@@ -86,6 +86,69 @@ def test_failed_warm_step_is_retried_from_restoration(monkeypatch, first_ok, ret
     assert result.iterations == 100 * len(calls)
     if len(calls) == 2:
         assert [s[0] for s in result.stages] == ["warm step 2.000 -> 2.100 m/s", "cot (restoration start)"]
+
+
+def _line_search_run(converges_with, log, cot=None):
+    """A fake Ipopt run that converges only with the line searches in `converges_with`;
+    its CoT says which line search it ran with (0.2 penalty, 0.3 filter) unless given."""
+    def run(tr, stage, x0, solver_cfg, max_iter, lam=None, restoration_start=False,
+            from_solution=False):
+        search = solver_cfg["line_search_warm"]
+        log.append(search)
+        ok = search in converges_with
+        value = cot if cot is not None else (0.3 if search == "filter" else 0.2)
+        return _result(ok, "Solve_Succeeded" if ok else "Maximum_Iterations_Exceeded", value, 100)
+    return run
+
+
+def _warm_config(retry_filter):
+    return {"solver": {"max_iter_warm": 100, "max_iter": 300, "warm_halvings": 0,
+                       "warm_retry_filter": retry_filter, "warm_torque_restart": False,
+                       "warm_retry_restoration": False, "line_search_warm": "cg-penalty"}}
+
+
+@pytest.mark.parametrize("converges_with, retry_filter, runs, converged", [
+    (["cg-penalty"], True, ["cg-penalty"], True),             # converged: no retry
+    (["filter"], True, ["cg-penalty", "filter"], True),       # failed: the filter's retry
+    (["filter"], False, ["cg-penalty"], False),               # retry switched off
+    ([], True, ["cg-penalty", "filter"], False),              # both fail
+])
+def test_failed_warm_step_is_retried_with_the_filter_line_search(
+        monkeypatch, converges_with, retry_filter, runs, converged):
+    log = []
+    monkeypatch.setattr(solve, "_run", _line_search_run(converges_with, log))
+    monkeypatch.setattr(solve, "warm_start_vector", lambda tr, seed: (np.zeros(1), (np.zeros(1),) * 2))
+    result = solve.solve_warm(SimpleNamespace(speed=2.1), _warm_config(retry_filter),
+                              seed={"attrs": {"speed": 2.0}})
+    assert log == runs
+    assert result.success == converged
+    assert result.iterations == 100 * len(runs)
+    if len(runs) == 2:
+        assert result.stages[-1][0] == "warm step 2.000 -> 2.100 m/s (filter line search)"
+
+
+def test_a_warm_step_the_check_rejects_is_retried(monkeypatch):
+    # both runs converge; the check (verify in gallop.study) rejects the penalty run's
+    # point (CoT 0.2 here), so the filter's is tried and kept
+    log = []
+    monkeypatch.setattr(solve, "_run", _line_search_run(["cg-penalty", "filter"], log))
+    monkeypatch.setattr(solve, "warm_start_vector", lambda tr, seed: (np.zeros(1), (np.zeros(1),) * 2))
+    result = solve.solve_warm(SimpleNamespace(speed=2.1), _warm_config(True),
+                              seed={"attrs": {"speed": 2.0}}, accept=lambda r: r.cot > 0.25)
+    assert log == ["cg-penalty", "filter"] and result.success and result.cot == 0.3
+
+
+def test_a_rejected_convergence_is_returned_when_nothing_better_comes(monkeypatch):
+    # every retry converges to a point the check rejects, or fails: the lowest rejected
+    # convergence is the result (its file then fails verify), with every run counted
+    log = []
+    monkeypatch.setattr(solve, "_run", _line_search_run(["cg-penalty"], log))
+    monkeypatch.setattr(solve, "warm_start_vector", lambda tr, seed: (np.zeros(1), (np.zeros(1),) * 2))
+    result = solve.solve_warm(SimpleNamespace(speed=2.1), _warm_config(True),
+                              seed={"attrs": {"speed": 2.0}}, accept=lambda r: False)
+    assert log == ["cg-penalty", "filter"]
+    assert result.success and result.cot == 0.2 and result.iterations == 200
+    assert len(result.stages) == 2
 
 
 def _speed_limited_run(reach, log):
@@ -120,7 +183,7 @@ def test_failed_warm_step_is_retried_in_half_steps(monkeypatch, reach, halvings,
     monkeypatch.setattr(solve, "_at_speed", lambda tr, speed, config: SimpleNamespace(speed=speed))
     monkeypatch.setattr(solve, "warm_start_vector",
                         lambda tr, seed: (np.array([seed["attrs"]["speed"]]), (np.zeros(1),) * 2))
-    config = {"solver": {"max_iter_warm": 100, "max_iter": 300, "warm_halvings": halvings,
+    config = {"solver": {"max_iter_warm": 100, "max_iter": 300, "warm_halvings": halvings, "warm_retry_filter": False,
                          "warm_torque_restart": False, "warm_retry_restoration": False}}
     result = solve.solve_warm(SimpleNamespace(speed=2.1), config, seed={"attrs": {"speed": 2.0}})
     assert [(start, round(target, 3)) for start, target, _ in log] == path
@@ -152,7 +215,7 @@ def test_failed_half_steps_restart_from_the_torque_stage(monkeypatch, restart_ok
     monkeypatch.setattr(solve, "warm_start_vector",
                         lambda tr, seed: (np.array([seed["attrs"]["speed"]]), (np.zeros(1),) * 2))
     tr = SimpleNamespace(speed=2.1, slack_abs=False, unpack=lambda x: x, pack=lambda traj: traj)
-    config = {"solver": {"max_iter_warm": 100, "max_iter": 300, "warm_halvings": 1,
+    config = {"solver": {"max_iter_warm": 100, "max_iter": 300, "warm_halvings": 1, "warm_retry_filter": False,
                          "warm_torque_restart": enabled, "warm_retry_restoration": False}}
     result = solve.solve_warm(tr, config, seed={"attrs": {"speed": 2.0}})
     steps = [("cot", 2.1, True, False, 2.0), ("cot", 2.05, True, False, 2.0)]
@@ -171,7 +234,7 @@ def test_a_seed_at_the_same_speed_is_not_halved(monkeypatch):
     log = []
     monkeypatch.setattr(solve, "_run", _speed_limited_run(-1.0, log))  # never converges
     monkeypatch.setattr(solve, "warm_start_vector", lambda tr, seed: (np.array([2.0]), None))
-    config = {"solver": {"max_iter_warm": 100, "max_iter": 300, "warm_halvings": 1,
+    config = {"solver": {"max_iter_warm": 100, "max_iter": 300, "warm_halvings": 1, "warm_retry_filter": False,
                          "warm_torque_restart": False, "warm_retry_restoration": False}}
     result = solve.solve_warm(SimpleNamespace(speed=2.0), config, seed={"attrs": {"speed": 2.0}})
     assert len(log) == 1 and not result.success
