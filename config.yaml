@@ -80,9 +80,10 @@ solver:
   max_iter_warm: 1000
   max_iter_coarse: 600       # CoT stage on guess.coarse_grid, only a start for the fine grid
   warm_retry_filter: true    # a failed warm step (or one that fails verify) is retried once with the filter
-                             # line search before its halves: RG2 2.0 -> 2.1 m/s stopped at 1000 iterations
-                             # with the penalty, converged with the filter in 622 (CoT 0.1945), where halves
-                             # and the torque restart took 4322 and landed in a worse basin (0.2200)
+                             # line search before its halves: of the 6 steps at 2.1 and 1.9 m/s that stopped
+                             # at 1000 iterations with the penalty, the filter converged RG2 2.1, RGG 2.1,
+                             # RGG 1.9, TGG 1.9 in 622, 516, 485, 268 iterations in the seeds' basins (the
+                             # ladder had taken 4322, 4036, 1753, 3435) and RGE's two onto the acceleration box
   warm_halvings: 2           # a failed warm step is retried as two half steps of speed, a failed half
                              # as two quarters: of 6 failed steps of RGG and TGG (0.1 m/s), halves
                              # converged 5 (RGG 1.1 -> 1.0: 204 + 242 iterations after the failed 1000),
