@@ -61,6 +61,11 @@ def test_with_a_coarse_grid_every_guess_is_refined(monkeypatch):
     assert best.cot == 0.21 and best.iterations == 3000
 
 
+def _start_with_multipliers(monkeypatch):
+    """A warm start that carries the neighbour's multipliers, as a stored solution does."""
+    monkeypatch.setattr(solve, "warm_start_vector", lambda tr, seed: (np.zeros(1), (np.zeros(1),) * 2))
+
+
 @pytest.mark.parametrize("first_ok, retry_enabled, calls", [
     (True, True, [False]),            # converged: no retry
     (False, True, [False, True]),     # failed: once more from the restoration phase
@@ -77,7 +82,7 @@ def test_failed_warm_step_is_retried_from_restoration(monkeypatch, first_ok, ret
         return _result(ok, "Solve_Succeeded" if ok else "Maximum_Iterations_Exceeded", 0.2, 100)
 
     monkeypatch.setattr(solve, "_run", run)
-    monkeypatch.setattr(solve, "warm_start_vector", lambda tr, seed: (np.zeros(1), (np.zeros(1),) * 2))
+    _start_with_multipliers(monkeypatch)
     config = {"solver": {"max_iter_warm": 100, "max_iter": 300, "warm_halvings": 0, "warm_retry_filter": False,
                          "warm_torque_restart": False, "warm_retry_restoration": retry_enabled}}
     result = solve.solve_warm(SimpleNamespace(speed=2.1), config, seed={"attrs": {"speed": 2.0}})
@@ -117,7 +122,7 @@ def test_failed_warm_step_is_retried_with_the_filter_line_search(
         monkeypatch, converges_with, retry_filter, runs, converged):
     log = []
     monkeypatch.setattr(solve, "_run", _line_search_run(converges_with, log))
-    monkeypatch.setattr(solve, "warm_start_vector", lambda tr, seed: (np.zeros(1), (np.zeros(1),) * 2))
+    _start_with_multipliers(monkeypatch)
     result = solve.solve_warm(SimpleNamespace(speed=2.1), _warm_config(retry_filter),
                               seed={"attrs": {"speed": 2.0}})
     assert log == runs
@@ -132,7 +137,7 @@ def test_a_warm_step_the_check_rejects_is_retried(monkeypatch):
     # point (CoT 0.2 here), so the filter's is tried and kept
     log = []
     monkeypatch.setattr(solve, "_run", _line_search_run(["cg-penalty", "filter"], log))
-    monkeypatch.setattr(solve, "warm_start_vector", lambda tr, seed: (np.zeros(1), (np.zeros(1),) * 2))
+    _start_with_multipliers(monkeypatch)
     result = solve.solve_warm(SimpleNamespace(speed=2.1), _warm_config(True),
                               seed={"attrs": {"speed": 2.0}}, accept=lambda r: r.cot > 0.25)
     assert log == ["cg-penalty", "filter"] and result.success and result.cot == 0.3
@@ -143,7 +148,7 @@ def test_a_rejected_convergence_is_returned_when_nothing_better_comes(monkeypatc
     # convergence is the result (its file then fails verify), with every run counted
     log = []
     monkeypatch.setattr(solve, "_run", _line_search_run(["cg-penalty"], log))
-    monkeypatch.setattr(solve, "warm_start_vector", lambda tr, seed: (np.zeros(1), (np.zeros(1),) * 2))
+    _start_with_multipliers(monkeypatch)
     result = solve.solve_warm(SimpleNamespace(speed=2.1), _warm_config(True),
                               seed={"attrs": {"speed": 2.0}}, accept=lambda r: False)
     assert log == ["cg-penalty", "filter"]
