@@ -337,10 +337,9 @@ def solve_warm(tr, config, seed, accept=None):
     limit = solver_cfg["max_iter_warm" if lam is not None else "max_iter"]
     rejected = []
 
-    def ok(result):
+    def ok(result):  # converged and accepted; a rejected convergence is kept aside
         good = result.success and (accept is None or accept(result))
         if result.success and not good:
-            log.warning("warm step converged but was rejected (%s)", result.status)
             rejected.append(result)
         return good
 

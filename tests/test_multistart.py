@@ -93,16 +93,16 @@ def test_failed_warm_step_is_retried_from_restoration(monkeypatch, first_ok, ret
         assert [s[0] for s in result.stages] == ["warm step 2.000 -> 2.100 m/s", "cot (restoration start)"]
 
 
-def _line_search_run(converges_with, log, cot=None):
+def _line_search_run(converges_with, log):
     """A fake Ipopt run that converges only with the line searches in `converges_with`;
-    its CoT says which line search it ran with (0.2 penalty, 0.3 filter) unless given."""
+    its CoT says which line search it ran with (0.2 penalty, 0.3 filter)."""
     def run(tr, stage, x0, solver_cfg, max_iter, lam=None, restoration_start=False,
             from_solution=False):
         search = solver_cfg["line_search_warm"]
         log.append(search)
         ok = search in converges_with
-        value = cot if cot is not None else (0.3 if search == "filter" else 0.2)
-        return _result(ok, "Solve_Succeeded" if ok else "Maximum_Iterations_Exceeded", value, 100)
+        cot = 0.3 if search == "filter" else 0.2
+        return _result(ok, "Solve_Succeeded" if ok else "Maximum_Iterations_Exceeded", cot, 100)
     return run
 
 
