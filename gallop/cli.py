@@ -1,7 +1,8 @@
 """The `gallop` command line: solve, verify, mirror, simulate, aggregate, figures.
 
 Exit codes: 0 success; 1 verify found a failing check; 2 bad input (nothing written);
-3 the solver did not converge (the file is written with success=false).
+3 the solver did not converge, or only to points verify rejects (the file is written
+with success=false).
 
 Public names: main.
 """

@@ -218,6 +218,13 @@ def _rank(result, ok):
     return (not ok, not result.success, result.cot)
 
 
+def _rejected(result):
+    """`result`, a convergence the caller's check rejected, marked as a failure: a
+    file's `success` means converged *and* checked, so no chain continues from it."""
+    result.success, result.status = False, f"{result.status} (rejected)"
+    return result
+
+
 def _label(stages, period, note):
     return [(f"{name} (period {period:g} s{note})", *rest) for name, *rest in stages]
 
@@ -237,7 +244,8 @@ def solve_cold(tr, config, accept=None):
     ----------
     accept : callable(SolveResult) -> bool, optional
         Independent check of a converged result (e.g. verify). The lowest CoT among
-        accepted results wins; without one, the lowest converged, then the lowest.
+        accepted results wins; without one, the lowest converged, marked as a
+        failure (`_rejected`), then the lowest.
     """
     coarse = config["guess"].get("coarse_grid")
     if coarse and coarse != config["grid"]:
@@ -257,8 +265,9 @@ def solve_cold(tr, config, accept=None):
         stages += _label(result.stages, period, "" if ok else ", rejected")
         if best is None or _rank(result, ok) < best[0]:
             best = (_rank(result, ok), result)
-    best[1].iterations, best[1].solve_time_s, best[1].stages = iterations, seconds, stages
-    return best[1]
+    (rejected, _, _), result = best
+    result.iterations, result.solve_time_s, result.stages = iterations, seconds, stages
+    return _rejected(result) if rejected and result.success else result
 
 
 def warm_start_vector(tr, seed):
@@ -326,7 +335,8 @@ def solve_warm(tr, config, seed, accept=None):
     ----------
     accept : callable(SolveResult) -> bool, optional
         Independent check of a converged result (e.g. verify): a rejected one counts
-        as a failure for the retries, and is returned only if no retry does better.
+        as a failure for the retries, and is returned, marked as a failure
+        (`_rejected`), only if no retry does better.
     """
     solver_cfg = config["solver"]
     x0, lam = warm_start_vector(tr, seed)
@@ -381,5 +391,5 @@ def solve_warm(tr, config, seed, accept=None):
         best = min(rejected, key=lambda r: r.cot)
         best.iterations, best.solve_time_s, best.stages = (result.iterations, result.solve_time_s,
                                                            result.stages)
-        result = best
+        result = _rejected(best)
     return result

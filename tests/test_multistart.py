@@ -42,7 +42,9 @@ def test_without_an_accepted_guess_a_converged_one_is_preferred(monkeypatch):
     monkeypatch.setattr(solve, "_cold_stages", lambda tr, config, period: outcomes[period])
     config = {"guess": {"stride_periods": list(outcomes), "coarse_grid": None}, "grid": {}}
     best = solve.solve_cold(None, config, accept=lambda r: False)
-    assert best.cot == 0.2 and best.success
+    # the converged point is kept but recorded as a failure, so no chain starts from it
+    assert best.cot == 0.2 and not best.success
+    assert best.status == "Solve_Succeeded (rejected)"
 
 
 def test_with_a_coarse_grid_every_guess_is_refined(monkeypatch):
@@ -145,15 +147,16 @@ def test_a_warm_step_the_check_rejects_is_retried(monkeypatch):
 
 def test_a_rejected_convergence_is_returned_when_nothing_better_comes(monkeypatch):
     # every retry converges to a point the check rejects, or fails: the lowest rejected
-    # convergence is the result (its file then fails verify), with every run counted
+    # convergence is the result, recorded as a failure (its file also fails verify),
+    # with every run counted
     log = []
     monkeypatch.setattr(solve, "_run", _line_search_run(["cg-penalty"], log))
     _start_with_multipliers(monkeypatch)
     result = solve.solve_warm(SimpleNamespace(speed=2.1), _warm_config(True),
                               seed={"attrs": {"speed": 2.0}}, accept=lambda r: False)
     assert log == ["cg-penalty", "filter"]
-    assert result.success and result.cot == 0.2 and result.iterations == 200
-    assert len(result.stages) == 2
+    assert not result.success and result.status == "Solve_Succeeded (rejected)"
+    assert result.cot == 0.2 and result.iterations == 200 and len(result.stages) == 2
 
 
 def _speed_limited_run(reach, log):
