@@ -26,6 +26,10 @@ model:
   thigh_offset_y: 0.08505    # m, |y| of the thigh joint from the hip joint
   torque_limit: {hip: 20.0, thigh: 55.0, calf: 55.0}          # N m
   speed_limit: {hip: 52.4, thigh: 28.6, calf: 28.6}           # rad/s
+  # kg m^2, rotor inertia reflected through the gearbox, added to each joint's diagonal
+  # of the mass matrix (pinocchio's model.armature). SPEC 1's model is rigid: 0. MuJoCo
+  # Menagerie's A1 uses 0.01; measured in docs/measurements.md (armature)
+  armature: {hip: 0.0, thigh: 0.0, calf: 0.0}
   foot_frames: {FR: FR_foot, FL: FL_foot, RR: RR_foot, RL: RL_foot}
   foot_radius: 0.02          # m, the stance foot point is this high above the ground
   gravity: 9.81              # m/s^2

@@ -69,6 +69,8 @@ def _model_key(robot):
     for fid in robot.foot_frame_ids.values():
         parts.append(np.round(m.frames[fid].placement.homogeneous, 12).tobytes().hex())
     parts.append(str(m.gravity.linear))
+    if np.any(m.armature):  # only then, so the rigid model's cached libraries stay valid
+        parts.append(np.round(m.armature, 12).tobytes().hex())
     return hashlib.sha256("|".join(parts).encode()).hexdigest()[:16]
 
 

@@ -168,7 +168,9 @@ def build_dynamics(robot):
     u, f = ca.SX.sym("u", 12), ca.SX.sym("f", 12)
     gravity = np.array(model.gravity.linear)
     local, world, vel, acc = _forward_pass(bodies, gravity, q, v, a)
-    tau = _backward_pass(bodies, local, vel, acc, {})
+    # the rotors' inertia torque, armature * qdd, as in pinocchio's rnea and crba
+    rotor = ca.DM(np.asarray(model.armature)) * a
+    tau = _backward_pass(bodies, local, vel, acc, {}) + rotor
     pos, vels, accs, external = [], [], [], {}
     for k, foot in enumerate(FEET):
         frame = model.frames[robot.foot_frame_ids[foot]]
@@ -181,7 +183,7 @@ def build_dynamics(robot):
         mb = ca.cross(ca.DM(offset), fb)
         prev = external.get(body, (0, 0))
         external[body] = (prev[0] + fb, prev[1] + mb)
-    residual = _backward_pass(bodies, local, vel, acc, external) - ca.vertcat(ca.SX.zeros(6), u)
+    residual = _backward_pass(bodies, local, vel, acc, external) + rotor - ca.vertcat(ca.SX.zeros(6), u)
     p_stack = ca.vertcat(*pos)
     J = ca.jacobian(p_stack, q)  # v = dq/dt, so this is the LWA linear Jacobian
     mass = ca.jacobian(tau, a)

@@ -3,8 +3,9 @@
 The URDF of example-robot-data is parsed with an Euler-angle base: a composite root
 joint PX, PY, PZ, RZ, RY, RX, so q = [x, y, z, yaw, pitch, roll, 12 joints] and
 v = dq/dt (18 entries each), base orientation R = Rz(yaw) Ry(pitch) Rx(roll).
-The study's parameters (trunk inertia, hip and thigh placements, limits) come from the
-`model` and `bounds` sections of the config and replace the URDF's.
+The study's parameters (trunk inertia, hip and thigh placements, limits, the joints'
+reflected rotor inertia or armature) come from the `model` and `bounds` sections of the
+config and replace the URDF's.
 
 Public names: FEET, LEG_JOINTS, Robot, build_robot, urdf_path, coordinate_names.
 """
@@ -127,6 +128,17 @@ def _limits(model, leg_index, model_cfg, bounds):
     return q_lo, q_hi, v_lim, tau
 
 
+def _armature(leg_index, model_cfg):
+    """(18,) reflected rotor inertias (kg m^2): zero on the base; files written before
+    `model.armature` existed carry no such key and mean a rigid model."""
+    armature = np.zeros(18)
+    per_joint = model_cfg.get("armature", dict.fromkeys(LEG_JOINTS, 0.0))
+    for idx in leg_index.values():
+        for name, i in zip(LEG_JOINTS, idx):
+            armature[i] = per_joint[name]
+    return armature
+
+
 def build_robot(config):
     """Build the study's A1 from the URDF and `config['model']`, `config['bounds']`.
 
@@ -150,6 +162,7 @@ def build_robot(config):
     model.lowerPositionLimit, model.upperPositionLimit = np.maximum(q_lo, -1e3), np.minimum(q_hi, 1e3)
     model.velocityLimit = v_lim.copy()
     model.effortLimit = np.concatenate([np.zeros(6), tau])
+    model.armature = _armature(leg_index, model_cfg)
     return Robot(model=model, foot_frame_ids=frame_ids, leg_index=leg_index,
                  mass=float(pin.computeTotalMass(model)), gravity=model_cfg["gravity"],
                  foot_radius=model_cfg["foot_radius"], q_lower=q_lo, q_upper=q_hi,

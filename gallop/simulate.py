@@ -49,7 +49,8 @@ def _quat_wxyz(rotation):
 
 
 def mjcf(robot, friction, timestep=5e-4, solref=(0.02, 1.0)):
-    """MJCF text of the robot on a flat floor: same bodies and inertias as pinocchio.
+    """MJCF text of the robot on a flat floor: same bodies, inertias and armature as
+    pinocchio.
 
     Joints appear in pinocchio's order, so MuJoCo's qpos[7:] equals q[6:].
     """
@@ -68,7 +69,8 @@ def mjcf(robot, friction, timestep=5e-4, solref=(0.02, 1.0)):
         lo, hi = model.lowerPositionLimit[model.idx_qs[j]], model.upperPositionLimit[model.idx_qs[j]]
         parts = [f'<body name="{model.names[j]}" pos="{_vec(placement.translation)}" '
                  f'quat="{_vec(_quat_wxyz(placement.rotation))}">', _inertial(model.inertias[j]),
-                 f'<joint name="{model.names[j]}" axis="{axis}" range="{lo:.10g} {hi:.10g}" limited="true"/>']
+                 f'<joint name="{model.names[j]}" axis="{axis}" range="{lo:.10g} {hi:.10g}" limited="true" '
+                 f'armature="{model.armature[model.idx_vs[j]]:.10g}"/>']
         for foot, where in feet_of.get(j, []):
             parts.append(f'<geom name="{foot}_foot" type="sphere" size="{r}" pos="{_vec(where.translation)}" '
                          f'friction="{friction} 0.005 0.0001" contype="1" conaffinity="0"/>')

@@ -81,3 +81,47 @@ def test_node_function_equals_pinocchio(robot, dynamics, states):
             assert np.abs(out[NODE_OUT["foot_vel"]][k] - vel).max() < 1e-9
             assert np.abs(out[NODE_OUT["foot_acc"]][k] - acc).max() < 1e-9
         assert np.abs(out[NODE_OUT["residual"]] - expected).max() < 1e-9
+
+
+@pytest.fixture(scope="module")
+def geared(config):
+    """The robot with a distinct armature per joint kind (kg m^2), and its dynamics."""
+    from gallop.config import merge
+    from gallop.dynamics import build_dynamics
+    from gallop.robot import build_robot
+
+    robot = build_robot(merge(config, {"model": {"armature": {"hip": 0.01, "thigh": 0.02,
+                                                               "calf": 0.03}}}))
+    return robot, build_dynamics(robot)
+
+
+def test_armature_enters_rnea_mass_matrix_and_residual_as_in_pinocchio(geared, dynamics, states):
+    rigid = dynamics
+    robot, dynamics = geared
+    model, data = robot.model, robot.model.createData()
+    calf = robot.leg_index["RL"][2]
+    assert model.armature[calf] == 0.03 and not model.armature[:6].any()
+    for q, v, a, u, f in states:
+        tau = pin.rnea(model, data, q, v, a)
+        assert np.abs(np.array(dynamics.inverse_dynamics(q, v, a)).ravel() - tau).max() < 1e-9
+        M_pin = pin.crba(model, data, q)
+        M_pin = np.triu(M_pin) + np.triu(M_pin, 1).T
+        assert np.abs(np.array(dynamics.mass_matrix(q)) - M_pin).max() < 1e-9
+        pin.computeJointJacobians(model, data, q)
+        pin.updateFramePlacements(model, data)
+        expected = tau - np.concatenate([np.zeros(6), u])
+        for i, foot in enumerate(FEET):
+            J = pin.getFrameJacobian(model, data, robot.foot_frame_ids[foot], pin.LOCAL_WORLD_ALIGNED)
+            expected -= J[:3].T @ f[3 * i:3 * i + 3]
+        assert np.abs(np.array(dynamics.residual(q, v, a, u, f)).ravel() - expected).max() < 1e-9
+        # the rigid model's torques differ by exactly armature * qdd
+        diff = dynamics.inverse_dynamics(q, v, a) - rigid.inverse_dynamics(q, v, a)
+        assert np.abs(np.array(diff).ravel() - model.armature * a).max() < 1e-9
+
+
+def test_compiled_library_is_keyed_by_the_armature(robot, geared):
+    # a library compiled for the rigid model must never be loaded for a geared one
+    from gallop.compiled import _model_key
+
+    assert _model_key(robot) != _model_key(geared[0])
+    assert _model_key(robot) == _model_key(robot)

@@ -45,3 +45,22 @@ def test_mujoco_model_equals_pinocchio(robot, seed):
     for foot, fid in robot.foot_frame_ids.items():
         assert np.allclose(d.geom(f"{foot}_foot").xpos, data.oMf[fid].translation, atol=1e-12)
     assert np.allclose(m.actuator_ctrlrange[:, 1], robot.tau_limit)
+
+
+def test_mujoco_model_carries_the_armature(config):
+    from gallop.config import merge
+
+    robot = build_robot(merge(config, {"model": {"armature": {"hip": 0.01, "thigh": 0.02,
+                                                               "calf": 0.03}}}))
+    m = mujoco.MjModel.from_xml_string(mjcf(robot, 0.6))
+    d = mujoco.MjData(m)
+    q, v = _state(0)
+    d.qpos[:], d.qvel[:] = to_mujoco_state(q, v)
+    mujoco.mj_forward(m, d)
+    M = np.zeros((m.nv, m.nv))
+    mujoco.mj_fullM(m, d, M)
+    # the joints' block does not depend on how the base is parametrised
+    M_pin = pin.crba(robot.model, robot.data(), q)
+    M_pin = np.triu(M_pin) + np.triu(M_pin, 1).T
+    assert np.allclose(M[6:, 6:], M_pin[6:, 6:], atol=1e-12)
+    assert np.allclose(m.dof_armature[6:], robot.model.armature[6:])

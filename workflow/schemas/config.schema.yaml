@@ -13,6 +13,14 @@ definitions:
       hip: {$ref: "#/definitions/pos"}
       thigh: {$ref: "#/definitions/pos"}
       calf: {$ref: "#/definitions/pos"}
+  leg3_nonneg:
+    type: object
+    additionalProperties: false
+    required: [hip, thigh, calf]
+    properties:
+      hip: {type: number, minimum: 0}
+      thigh: {type: number, minimum: 0}
+      calf: {type: number, minimum: 0}
 required: [gaits, speeds, model, bounds, grid, objective, guess, solver, verify, simulation]
 properties:
   gaits:
@@ -54,6 +62,8 @@ properties:
       thigh_offset_y: {$ref: "#/definitions/pos", description: "m"}
       torque_limit: {$ref: "#/definitions/leg3", description: "N m"}
       speed_limit: {$ref: "#/definitions/leg3", description: "rad/s"}
+      armature: {$ref: "#/definitions/leg3_nonneg",
+                 description: "kg m^2, reflected rotor inertia per joint (0: rigid, SPEC 1)"}
       foot_frames:
         type: object
         additionalProperties: false
