@@ -42,11 +42,13 @@ bounds:
   thigh_deg: [-60.0, 120.0]
   calf_deg: [-120.0, -52.5]
   base_speed: 15.0           # m/s and rad/s, |rates| of the base coordinates
-  acceleration: 10000.0      # m/s^2 and rad/s^2, |a| of every coordinate: a box for the solver, not a
+  acceleration: 30000.0      # m/s^2 and rad/s^2, |a| of every coordinate: a box for the solver, not a
                              # robot limit (SPEC 3 has none; torques limit accelerations). 600 bound
                              # 90 joint entries of RGG's 2 m/s seed and 431 of TGG's 4.2 m/s point;
-                             # lifted, the 8 seeds' CoT fell by 4 to 18% (RGG 0.2070 -> 0.1952), their
-                             # calves reaching 5,000 to 8,400 at single nodes next to the events
+                             # lifted to 1e4, the 8 seeds' CoT fell by 4 to 18% (RGG 0.2070 -> 0.1952),
+                             # their calves reaching 5,000 to 8,400 at single nodes next to the events;
+                             # 1e4 bound RGE's steps to 2.1 and 1.9 m/s, which want 10,300 and 11,100
+                             # (docs/measurements.md, acceleration box 3e4)
   domain_duration: [0.03, 1.0]   # s
   friction: 0.6              # Coulomb coefficient; the pyramid uses friction / sqrt(2)
   clearance_stance: 0.02     # m, swing foot above the ground at mid-domain in stance domains
