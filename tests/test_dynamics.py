@@ -119,9 +119,11 @@ def test_armature_enters_rnea_mass_matrix_and_residual_as_in_pinocchio(geared, d
         assert np.abs(np.array(diff).ravel() - model.armature * a).max() < 1e-9
 
 
-def test_compiled_library_is_keyed_by_the_armature(robot, geared):
-    # a library compiled for the rigid model must never be loaded for a geared one
+def test_compiled_library_is_keyed_by_the_armature(config, robot, geared):
+    # a library compiled for the rigid model must never be loaded for a geared one,
+    # and a rebuilt model must find its own
     from gallop.compiled import _model_key
+    from gallop.robot import build_robot
 
     assert _model_key(robot) != _model_key(geared[0])
-    assert _model_key(robot) == _model_key(robot)
+    assert _model_key(robot) == _model_key(build_robot(config))
