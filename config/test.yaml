@@ -7,6 +7,10 @@ grid: {intervals_single: 3, intervals_other: 2}
 # thousands of iterations here (TG2 at 2 m/s stopped at 3000), the slack form 600 or so
 objective: {power_abs: slack, power_points: 4}
 guess: {stride_periods: [0.36]}   # one guess: a few minutes, not three times that
+# the default box (3e4) is too loose for so coarse a grid: TG2's 2 m/s seed converged to
+# points that fail verify (momentum balance, CoT between nodes, stance feet), the
+# optimiser spending accelerations the 3/2 grid cannot resolve; 1e4 passed
+bounds: {acceleration: 1.0e+4}
 validation: {torso_speed: 2.0, diagram_speed: 2.0}
 verify:
   # the coarse grid's interpolated CoT is 7% above its quadrature (TG2, RG2 at 2 m/s);

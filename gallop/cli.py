@@ -101,11 +101,18 @@ def cmd_solve(args):
             raise InputError(f"warm-start file {args.warm_start} is gait "
                              f"{seed['attrs']['gait']}, not {gait.id}")
         failed = not seed["attrs"]["success"]
+        start = seed
         seed, seed_path = _last_success(seed, args.warm_start)
         # past a run of failures (a gait's end of range), a step from ever farther
         # away is not solved: each such step had cost 1000 + 1000 iterations
         gap = abs(args.speed - float(seed["attrs"]["speed"])) if seed is not None else 0.0
-        if failed and gap > config["solver"]["warm_gap_max"] + 1e-9:
+        if seed is None:
+            # nothing converged down to the chain's cold seed: no start to continue from,
+            # so the step is recorded as given up from the file it was handed
+            log.warning("no converged solve in the warm-start chain of %s: not attempted",
+                        args.warm_start)
+            seed, seed_path, attempt = start, args.warm_start, False
+        elif failed and gap > config["solver"]["warm_gap_max"] + 1e-9:
             log.warning("nearest converged speed %.2f m/s is %.2f m/s away (solver.warm_gap_max "
                         "%.2f): not attempted", seed["attrs"]["speed"], gap,
                         config["solver"]["warm_gap_max"])

@@ -272,3 +272,20 @@ def test_grid_continuation_refines_every_guess(tmp_path):
         assert [s.split(" (")[0] for s in stages if f"(period {period} s" in s] == \
             ["torque", "cot", "refine"]
     assert gallop("verify", str(out)).returncode == 0
+
+
+def test_chain_without_any_success_is_not_attempted(solved, tmp_path):
+    """A warm start whose chain holds no converged solve (a failed or rejected cold
+    seed) is recorded as Not_Attempted from that file, exit 3, without a traceback."""
+    def failed_seed(h5):
+        h5.attrs["success"], h5.attrs["solver_status"] = False, "Solve_Succeeded (rejected)"
+    seed = _tampered(solved, tmp_path / "v2.00.h5", failed_seed)
+    out = tmp_path / "v2.10.h5"
+    proc = gallop("solve", "--gait", "RG2", "--speed", "2.1", "--config", TEST_CONFIG,
+                  "--warm-start", str(seed), "--out", str(out))
+    assert proc.returncode == 3, proc.stdout + proc.stderr
+    assert "Traceback" not in proc.stderr and "no converged solve" in proc.stderr
+    assert "RG2 v=2.10 m/s Not_Attempted" in proc.stdout
+    with h5py.File(out) as h5:
+        assert not h5.attrs["success"] and h5.attrs["iterations"] == 0
+        assert h5.attrs["warm_start"] == str(seed)
