@@ -225,6 +225,13 @@ def _rejected(result):
     return result
 
 
+def _noted(result, note):
+    """`result` of a single run, its stage named with `note` (how the run differed)."""
+    name, *rest = result.stages[0]
+    result.stages = [(f"{name} ({note})", *rest)]
+    return result
+
+
 def _label(stages, period, note):
     return [(f"{name} (period {period:g} s{note})", *rest) for name, *rest in stages]
 
@@ -362,8 +369,7 @@ def solve_warm(tr, config, seed, accept=None):
         log.info("warm step failed (%s); retrying with the filter line search", result.status)
         filtered = dict(config, solver=dict(solver_cfg, line_search_warm="filter"))
         retry = _step(tr, filtered, x0, lam, from_speed, 0, limit)
-        retry.stages = [(f"{retry.stages[0][0]} (filter line search)", *retry.stages[0][1:])]
-        result = _combine(result, retry)
+        result = _combine(result, _noted(retry, "filter line search"))
         good = ok(result)
     if not good and moves and solver_cfg["warm_halvings"] > 0:
         # RGG 1.1 -> 1.0 and TGG 2.0 -> 1.9 m/s failed at 1000 iterations and again at
@@ -384,8 +390,7 @@ def solve_warm(tr, config, seed, accept=None):
         log.info("warm start failed (%s); retrying from a restoration phase", result.status)
         retry = _run(tr, "cot", x0, solver_cfg, limit, lam, restoration_start=True,
                      from_solution=lam is None)
-        retry.stages = [(f"{retry.stages[0][0]} (restoration start)", *retry.stages[0][1:])]
-        result = _combine(result, retry)
+        result = _combine(result, _noted(retry, "restoration start"))
         good = ok(result)
     if not good and rejected:  # a rejected convergence beats none
         best = min(rejected, key=lambda r: r.cot)

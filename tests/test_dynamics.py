@@ -96,8 +96,7 @@ def geared(config):
 
 
 def test_armature_enters_rnea_mass_matrix_and_residual_as_in_pinocchio(geared, dynamics, states):
-    rigid = dynamics
-    robot, dynamics = geared
+    rigid, (robot, dynamics) = dynamics, geared
     model, data = robot.model, robot.model.createData()
     calf = robot.leg_index["RL"][2]
     assert model.armature[calf] == 0.03 and not model.armature[:6].any()
