@@ -85,11 +85,10 @@ solver:
   max_iter: 3000
   max_iter_warm: 1000
   max_iter_coarse: 600       # CoT stage on guess.coarse_grid, only a start for the fine grid
-  warm_retry_filter: true    # a failed warm step (or one that fails verify) is retried once with the filter
-                             # line search before its halves: of the 6 steps at 2.1 and 1.9 m/s that stopped
-                             # at 1000 iterations with the penalty, the filter converged RG2 2.1, RGG 2.1,
-                             # RGG 1.9, TGG 1.9 in 622, 516, 485, 268 iterations in the seeds' basins (the
-                             # ladder had taken 4322, 4036, 1753, 3435) and RGE's two onto the acceleration box
+  warm_retry_line_search: true  # a failed warm step (or one that fails verify) is retried once with the
+                             # other line search (filter <-> cg-penalty) before its halves: each converges
+                             # steps the other stops at 1000 on (RG2 2.0 -> 2.1: filter 622 after the
+                             # penalty's 1000; RG0 2.0 -> 2.1 under box 600: penalty 221 after the filter's)
   warm_halvings: 2           # a failed warm step is retried as two half steps of speed, a failed half
                              # as two quarters: of 6 failed steps of RGG and TGG (0.1 m/s), halves
                              # converged 5 (RGG 1.1 -> 1.0: 204 + 242 iterations after the failed 1000),
@@ -113,7 +112,10 @@ solver:
   objective_scale: 100.0     # Ipopt obj_scaling_factor
   mu_strategy: adaptive      # Ipopt barrier update (adaptive: fewer iterations here)
   line_search_cold: filter        # Ipopt line_search_method from a guess
-  line_search_warm: cg-penalty    # from a neighbour's solution: 25 to 50% fewer iterations than the filter
+  line_search_warm: filter   # from a neighbour's solution: under box 3e4 the penalty stopped at 1000 on 4
+                             # of 7 steps at 2.1 and 1.9 m/s, which the filter converged in 400 to 604
+                             # iterations; TGE 2.1 312 against 861, RGE 2.1 957 against 893
+                             # (docs/measurements.md; under box 600 the penalty took half the filter's)
   print_level: 0
   compile: true              # compile the NLP's functions with gcc (cached on disk)
   cache_dir: .gallop-cache

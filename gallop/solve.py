@@ -6,8 +6,8 @@ in the form of `objective.power_abs`, plus a small torque regulariser), first on
 `guess.stride_periods` is tried and the lowest-CoT verified result kept.
 Warm: the CoT stage from a stored neighbour (primal and multipliers when the grids
 match, resampled per domain otherwise); a failed warm step (not converged, or
-rejected by the caller's check) is retried with the filter line search
-(`solver.warm_retry_filter`), in two half steps of speed (`solver.warm_halvings`),
+rejected by the caller's check) is retried with the other of Ipopt's line searches
+(`solver.warm_retry_line_search`), in two half steps of speed (`solver.warm_halvings`),
 then from the squared-torque stage at the target speed (`solver.warm_torque_restart`)
 and, optionally, from Ipopt's restoration phase (`solver.warm_retry_restoration`).
 
@@ -26,6 +26,8 @@ from gallop.guess import guess_trajectory
 from gallop.quadrature import resample_domain
 
 log = logging.getLogger(__name__)
+
+OTHER_LINE_SEARCH = {"filter": "cg-penalty", "cg-penalty": "filter"}  # Ipopt's line_search_method
 
 
 @dataclass
@@ -333,8 +335,8 @@ def _halves(tr, config, x0, lam, from_speed, halvings, limit):
 def solve_warm(tr, config, seed, accept=None):
     """CoT-stage solve warm-started from `seed` (a dict of gallop.storage.read_solution).
 
-    A failed step is retried once with the filter line search
-    (`solver.warm_retry_filter`), then in halves (`solver.warm_halvings`), then, if
+    A failed step is retried once with the other line search (filter or cg-penalty,
+    `solver.warm_retry_line_search`), then in halves (`solver.warm_halvings`), then, if
     `solver.warm_torque_restart`, from the squared-torque stage at the target speed,
     then, if `solver.warm_retry_restoration`, once from Ipopt's restoration phase.
 
@@ -362,14 +364,16 @@ def solve_warm(tr, config, seed, accept=None):
 
     result = _step(tr, config, x0, lam, from_speed, 0, limit)
     good = ok(result)
-    if not good and moves and solver_cfg["warm_retry_filter"]:
-        # RG2 2.0 -> 2.1 m/s stopped at 1000 iterations with the penalty line search;
-        # with the filter it converged in 622 (CoT 0.1945), where halves and the torque
-        # restart took 4322 and landed at 0.2200 (docs/measurements.md)
-        log.info("warm step failed (%s); retrying with the filter line search", result.status)
-        filtered = dict(config, solver=dict(solver_cfg, line_search_warm="filter"))
-        retry = _step(tr, filtered, x0, lam, from_speed, 0, limit)
-        result = _combine(result, _noted(retry, "filter line search"))
+    if not good and moves and solver_cfg["warm_retry_line_search"]:
+        # each line search converges steps the other stops at max_iter_warm on: RG2
+        # 2.0 -> 2.1 m/s (box 1e4) the filter in 622 iterations after the penalty's
+        # 1000, RG0 2.0 -> 2.1 (box 600) the penalty in 221 after the filter's 1000,
+        # where halves and restarts took thousands (docs/measurements.md)
+        other = OTHER_LINE_SEARCH[solver_cfg["line_search_warm"]]
+        log.info("warm step failed (%s); retrying with the %s line search", result.status, other)
+        switched = dict(config, solver=dict(solver_cfg, line_search_warm=other))
+        retry = _step(tr, switched, x0, lam, from_speed, 0, limit)
+        result = _combine(result, _noted(retry, f"{other} line search"))
         good = ok(result)
     if not good and moves and solver_cfg["warm_halvings"] > 0:
         # RGG 1.1 -> 1.0 and TGG 2.0 -> 1.9 m/s failed at 1000 iterations and again at

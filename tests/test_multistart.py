@@ -85,7 +85,7 @@ def test_failed_warm_step_is_retried_from_restoration(monkeypatch, first_ok, ret
 
     monkeypatch.setattr(solve, "_run", run)
     _start_with_multipliers(monkeypatch)
-    config = {"solver": {"max_iter_warm": 100, "max_iter": 300, "warm_halvings": 0, "warm_retry_filter": False,
+    config = {"solver": {"max_iter_warm": 100, "max_iter": 300, "warm_halvings": 0, "warm_retry_line_search": False,
                          "warm_torque_restart": False, "warm_retry_restoration": retry_enabled}}
     result = solve.solve_warm(SimpleNamespace(speed=2.1), config, seed={"attrs": {"speed": 2.0}})
     assert seen == calls
@@ -108,30 +108,31 @@ def _line_search_run(converges_with, log):
     return run
 
 
-def _warm_config(retry_filter):
+def _warm_config(retry, first):
     return {"solver": {"max_iter_warm": 100, "max_iter": 300, "warm_halvings": 0,
-                       "warm_retry_filter": retry_filter, "warm_torque_restart": False,
-                       "warm_retry_restoration": False, "line_search_warm": "cg-penalty"}}
+                       "warm_retry_line_search": retry, "warm_torque_restart": False,
+                       "warm_retry_restoration": False, "line_search_warm": first}}
 
 
-@pytest.mark.parametrize("converges_with, retry_filter, runs, converged", [
-    (["cg-penalty"], True, ["cg-penalty"], True),             # converged: no retry
-    (["filter"], True, ["cg-penalty", "filter"], True),       # failed: the filter's retry
-    (["filter"], False, ["cg-penalty"], False),               # retry switched off
-    ([], True, ["cg-penalty", "filter"], False),              # both fail
+@pytest.mark.parametrize("first, converges_with, retry, runs, converged", [
+    ("cg-penalty", ["cg-penalty"], True, ["cg-penalty"], True),            # converged: no retry
+    ("cg-penalty", ["filter"], True, ["cg-penalty", "filter"], True),      # failed: the other's retry
+    ("filter", ["cg-penalty"], True, ["filter", "cg-penalty"], True),
+    ("cg-penalty", ["filter"], False, ["cg-penalty"], False),              # retry switched off
+    ("filter", [], True, ["filter", "cg-penalty"], False),                 # both fail
 ])
-def test_failed_warm_step_is_retried_with_the_filter_line_search(
-        monkeypatch, converges_with, retry_filter, runs, converged):
+def test_failed_warm_step_is_retried_with_the_other_line_search(
+        monkeypatch, first, converges_with, retry, runs, converged):
     log = []
     monkeypatch.setattr(solve, "_run", _line_search_run(converges_with, log))
     _start_with_multipliers(monkeypatch)
-    result = solve.solve_warm(SimpleNamespace(speed=2.1), _warm_config(retry_filter),
+    result = solve.solve_warm(SimpleNamespace(speed=2.1), _warm_config(retry, first),
                               seed={"attrs": {"speed": 2.0}})
     assert log == runs
     assert result.success == converged
     assert result.iterations == 100 * len(runs)
     if len(runs) == 2:
-        assert result.stages[-1][0] == "warm step 2.000 -> 2.100 m/s (filter line search)"
+        assert result.stages[-1][0] == f"warm step 2.000 -> 2.100 m/s ({runs[1]} line search)"
 
 
 def test_a_warm_step_the_check_rejects_is_retried(monkeypatch):
@@ -140,7 +141,7 @@ def test_a_warm_step_the_check_rejects_is_retried(monkeypatch):
     log = []
     monkeypatch.setattr(solve, "_run", _line_search_run(["cg-penalty", "filter"], log))
     _start_with_multipliers(monkeypatch)
-    result = solve.solve_warm(SimpleNamespace(speed=2.1), _warm_config(True),
+    result = solve.solve_warm(SimpleNamespace(speed=2.1), _warm_config(True, "cg-penalty"),
                               seed={"attrs": {"speed": 2.0}}, accept=lambda r: r.cot > 0.25)
     assert log == ["cg-penalty", "filter"] and result.success and result.cot == 0.3
 
@@ -152,7 +153,7 @@ def test_a_rejected_convergence_is_returned_when_nothing_better_comes(monkeypatc
     log = []
     monkeypatch.setattr(solve, "_run", _line_search_run(["cg-penalty"], log))
     _start_with_multipliers(monkeypatch)
-    result = solve.solve_warm(SimpleNamespace(speed=2.1), _warm_config(True),
+    result = solve.solve_warm(SimpleNamespace(speed=2.1), _warm_config(True, "cg-penalty"),
                               seed={"attrs": {"speed": 2.0}}, accept=lambda r: False)
     assert log == ["cg-penalty", "filter"]
     assert not result.success and result.status == "Solve_Succeeded (rejected)"
@@ -191,7 +192,7 @@ def test_failed_warm_step_is_retried_in_half_steps(monkeypatch, reach, halvings,
     monkeypatch.setattr(solve, "_at_speed", lambda tr, speed, config: SimpleNamespace(speed=speed))
     monkeypatch.setattr(solve, "warm_start_vector",
                         lambda tr, seed: (np.array([seed["attrs"]["speed"]]), (np.zeros(1),) * 2))
-    config = {"solver": {"max_iter_warm": 100, "max_iter": 300, "warm_halvings": halvings, "warm_retry_filter": False,
+    config = {"solver": {"max_iter_warm": 100, "max_iter": 300, "warm_halvings": halvings, "warm_retry_line_search": False,
                          "warm_torque_restart": False, "warm_retry_restoration": False}}
     result = solve.solve_warm(SimpleNamespace(speed=2.1), config, seed={"attrs": {"speed": 2.0}})
     assert [(start, round(target, 3)) for start, target, _ in log] == path
@@ -223,7 +224,7 @@ def test_failed_half_steps_restart_from_the_torque_stage(monkeypatch, restart_ok
     monkeypatch.setattr(solve, "warm_start_vector",
                         lambda tr, seed: (np.array([seed["attrs"]["speed"]]), (np.zeros(1),) * 2))
     tr = SimpleNamespace(speed=2.1, slack_abs=False, unpack=lambda x: x, pack=lambda traj: traj)
-    config = {"solver": {"max_iter_warm": 100, "max_iter": 300, "warm_halvings": 1, "warm_retry_filter": False,
+    config = {"solver": {"max_iter_warm": 100, "max_iter": 300, "warm_halvings": 1, "warm_retry_line_search": False,
                          "warm_torque_restart": enabled, "warm_retry_restoration": False}}
     result = solve.solve_warm(tr, config, seed={"attrs": {"speed": 2.0}})
     steps = [("cot", 2.1, True, False, 2.0), ("cot", 2.05, True, False, 2.0)]
@@ -242,7 +243,7 @@ def test_a_seed_at_the_same_speed_is_not_halved(monkeypatch):
     log = []
     monkeypatch.setattr(solve, "_run", _speed_limited_run(-1.0, log))  # never converges
     monkeypatch.setattr(solve, "warm_start_vector", lambda tr, seed: (np.array([2.0]), None))
-    config = {"solver": {"max_iter_warm": 100, "max_iter": 300, "warm_halvings": 1, "warm_retry_filter": False,
+    config = {"solver": {"max_iter_warm": 100, "max_iter": 300, "warm_halvings": 1, "warm_retry_line_search": False,
                          "warm_torque_restart": False, "warm_retry_restoration": False}}
     result = solve.solve_warm(SimpleNamespace(speed=2.0), config, seed={"attrs": {"speed": 2.0}})
     assert len(log) == 1 and not result.success

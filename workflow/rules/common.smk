@@ -37,13 +37,13 @@ def previous_speed_solution(wildcards):
 
 def solve_runtime(wildcards):
     """Minutes for a solve job: a cold seed tries every guessed stride period; a warm
-    step that fails, its retry with the filter line search and each of its half steps
+    step that fails, its retry with the other line search and each of its half steps
     can take max_iter_warm iterations (8 runs with warm_halvings 2), and so can the two
     stages of the torque restart, at 0.6 s per iteration, twice this machine's."""
     if wildcards.speed == SEED:
         return 60 * len(config["guess"]["stride_periods"])
     solver = config["solver"]
-    runs = (2 ** (solver["warm_halvings"] + 1) - 1 + (1 if solver["warm_retry_filter"] else 0)
+    runs = (2 ** (solver["warm_halvings"] + 1) - 1 + (1 if solver["warm_retry_line_search"] else 0)
             + (2 if solver["warm_torque_restart"] else 0))
     return max(60, math.ceil(runs * solver["max_iter_warm"] * 0.6 / 60))
 
