@@ -68,9 +68,8 @@ def ipopt_options(solver_cfg, warm, max_iter, restoration_start=False, from_solu
         "ipopt.obj_scaling_factor": solver_cfg["objective_scale"],
         "ipopt.mumps_mem_percent": 200,
         "ipopt.mu_strategy": solver_cfg["mu_strategy"],
-        # from a neighbour's optimum the filter cut the Newton steps to 0.3-1% for
-        # hundreds of iterations, which the penalty line search takes; from a guess
-        # the filter was faster (README, Measured)
+        # from a guess the filter; from a neighbour's optimum whichever converged more
+        # steps (the penalty under box 600, the filter under 3e4: config.yaml, README)
         "ipopt.line_search_method": solver_cfg["line_search_warm" if warm else "line_search_cold"],
         "print_time": False,
     }
