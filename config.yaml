@@ -78,6 +78,9 @@ guess:
   single_fraction: 0.16      # share of the stride per single-stance domain (the rest split evenly)
   coarse_grid: {intervals_single: 3, intervals_other: 2}   # cold solves start here, then refine
   coarse_power_abs: slack    # objective.power_abs on the coarse grid
+  # also start from the twin gait's cold solve (FR-first <-> FL-first), mirrored: twice the
+  # cold time; at 2 m/s TG0 gave 0.2110 from its own guesses, 0.1931 from TG0-FL's mirror
+  mirror_twin: true
 
 solver:
   tol: 1.0e-4               # Ipopt's scaled KKT error (objective scaled by objective_scale)

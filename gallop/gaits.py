@@ -10,7 +10,8 @@ H1, H2 = RR, RL (transverse) or RL, RR (rotary), the 8 domains are
 FL-first gaits swap left and right. Event i ends domain i (the last one closes the
 stride into domain 0).
 
-Public names: GAIT_IDS, FR_FIRST_IDS, Gait, Event, get_gait, mirror_foot, touchdown_lags.
+Public names: GAIT_IDS, FR_FIRST_IDS, Gait, Event, get_gait, mirror_foot, twin_id,
+touchdown_lags.
 """
 
 from dataclasses import dataclass
@@ -27,6 +28,11 @@ _SWAP = {"FR": "FL", "FL": "FR", "RR": "RL", "RL": "RR"}
 def mirror_foot(foot):
     """The foot on the other side: FR <-> FL, RR <-> RL."""
     return _SWAP[foot]
+
+
+def twin_id(gait_id):
+    """The id of the mirror-image gait: TG0 <-> TG0-FL."""
+    return gait_id.removesuffix("-FL") if gait_id.endswith("-FL") else gait_id + "-FL"
 
 
 @dataclass(frozen=True)

@@ -13,7 +13,7 @@ import copy
 
 import numpy as np
 
-from gallop.gaits import get_gait, mirror_foot
+from gallop.gaits import get_gait, mirror_foot, twin_id
 from gallop.robot import FEET
 
 
@@ -46,8 +46,7 @@ def mirror_solution(sol, source):
     out["contact"] = sol["contact"][:, feet_perm]
     footfall = sol["footfall"][feet_perm]
     out["footfall"] = (footfall - footfall[0, 0]) % 1.0  # restart the stride at FR touchdown
-    gait = get_gait(sol["attrs"]["gait"])
-    twin = gait.id.removesuffix("-FL") if gait.lead == "FL" else gait.id + "-FL"
+    twin = get_gait(twin_id(sol["attrs"]["gait"])).id  # get_gait: a known id
     attrs = dict(sol["attrs"])
     prov = dict(attrs.get("provenance") or {})
     prov["mirrored"] = True

@@ -3,7 +3,8 @@
 Cold: from the generated guess, a squared-torque stage, then the CoT stage (|power|
 in the form of `objective.power_abs`, plus a small torque regulariser), first on
 `guess.coarse_grid` and then on the study's grid; each guessed stride period in
-`guess.stride_periods` is tried and the lowest-CoT verified result kept.
+`guess.stride_periods` is tried, and with `guess.mirror_twin` the twin gait's cold
+solve mirrored, and the lowest-CoT verified result kept.
 Warm: the CoT stage from a stored neighbour (primal and multipliers when the grids
 match, resampled per domain otherwise); a failed warm step (not converged, or
 rejected by the caller's check) is retried with the other of Ipopt's line searches
@@ -233,12 +234,41 @@ def _noted(result, note):
     return result
 
 
-def _label(stages, period, note):
-    return [(f"{name} (period {period:g} s{note})", *rest) for name, *rest in stages]
+def _label(stages, start, note):
+    return [(f"{name} ({start}{note})", *rest) for name, *rest in stages]
+
+
+def _mirrored_twin(tr, config):
+    """tr's twin gait (FR-first <-> FL-first) solved cold from its own guesses, mirrored
+    onto tr's gait (gallop.mirror) and solved there from that point.
+
+    The A1 is nearly symmetric, so the twins' optima should nearly coincide, yet their
+    cold solves end in different local optima: at 2 m/s TG0 0.2110, TG0-FL 0.1958, and
+    TG0-FL mirrored and re-solved as TG0 0.1931 in 338 iterations (docs/measurements.md).
+    """
+    from gallop.gaits import get_gait, twin_id
+    from gallop.metrics import footfall_from_events
+    from gallop.mirror import mirror_solution
+    from gallop.robot import coordinate_names
+    from gallop.transcription import build_nlp
+
+    twin_tr = build_nlp(tr.robot, tr.funcs, get_gait(twin_id(tr.gait.id)), tr.speed, config)
+    twin = solve_cold(twin_tr, dict(config, guess=dict(config["guess"], mirror_twin=False)))
+    twin.stages = [(f"{twin_tr.gait.id} {name}", *rest) for name, *rest in twin.stages]
+    if not twin.success:
+        return twin
+    sol = twin_tr.unpack(twin.x)
+    sol.update(footfall=footfall_from_events(twin_tr.gait, sol["durations"]),
+               names=coordinate_names(tr.robot.model), attrs={"gait": twin_tr.gait.id})
+    x0, _ = warm_start_vector(tr, mirror_solution(sol, f"{twin_tr.gait.id} cold"))
+    result = _run(tr, "cot", x0, config["solver"], config["solver"]["max_iter"], from_solution=True)
+    result.stages = [(f"mirrored {twin_tr.gait.id}", *result.stages[0][1:])]
+    return _combine(twin, result)
 
 
 def solve_cold(tr, config, accept=None):
-    """Cold solve of a transcription from generated guesses, one per stride period.
+    """Cold solve of a transcription from generated guesses, one per stride period,
+    and, with `guess.mirror_twin`, from the twin gait's cold solve mirrored.
 
     Each guess is solved on tr's grid, or with a distinct `guess.coarse_grid` (grid
     continuation) first on that grid and then refined onto tr's grid; the best
@@ -262,15 +292,18 @@ def solve_cold(tr, config, accept=None):
     else:
         def staged(period):
             return _cold_stages(tr, config, period)
+    starts = [(f"period {p:g} s", lambda p=p: staged(p)) for p in config["guess"]["stride_periods"]]
+    if config["guess"]["mirror_twin"]:
+        starts.append(("twin", lambda: _mirrored_twin(tr, config)))
     best, iterations, seconds, stages = None, 0, 0.0, []
-    for period in config["guess"]["stride_periods"]:
-        result = staged(period)
+    for start, solve in starts:
+        result = solve()
         ok = result.success and (accept is None or accept(result))
-        log.info("guess with stride period %.3f s: %s, CoT %.4f, %s", period, result.status,
-                 result.cot, "accepted" if ok else "rejected")
+        log.info("start %s: %s, CoT %.4f, %s", start, result.status, result.cot,
+                 "accepted" if ok else "rejected")
         iterations += result.iterations
         seconds += result.solve_time_s
-        stages += _label(result.stages, period, "" if ok else ", rejected")
+        stages += _label(result.stages, start, "" if ok else ", rejected")
         if best is None or _rank(result, ok) < best[0]:
             best = (_rank(result, ok), result)
     (rejected, _, _), result = best

@@ -26,7 +26,8 @@ def test_lowest_verified_cot_wins_and_effort_is_summed(monkeypatch):
         0.48: _result(True, "Solve_Succeeded", 0.24, 50),
     }
     monkeypatch.setattr(solve, "_cold_stages", lambda tr, config, period: outcomes[period])
-    config = {"guess": {"stride_periods": list(outcomes), "coarse_grid": None}, "grid": {}}
+    config = {"guess": {"stride_periods": list(outcomes), "coarse_grid": None, "mirror_twin": False},
+              "grid": {}}
     best = solve.solve_cold(None, config, accept=lambda r: r.cot != 0.20)
     assert best.cot == 0.24
     assert best.iterations == 650 and best.solve_time_s == 6500.0
@@ -35,12 +36,29 @@ def test_lowest_verified_cot_wins_and_effort_is_summed(monkeypatch):
                      "cot (period 0.42 s, rejected)", "cot (period 0.48 s)"]
 
 
+def test_the_mirrored_twin_competes_with_the_guesses(monkeypatch):
+    outcomes = {0.30: _result(True, "Solve_Succeeded", 0.21, 100),
+                0.36: _result(True, "Solve_Succeeded", 0.23, 100)}
+    twin = _result(True, "Solve_Succeeded", 0.19, 400)
+    monkeypatch.setattr(solve, "_cold_stages", lambda tr, config, period: outcomes[period])
+    monkeypatch.setattr(solve, "_mirrored_twin", lambda tr, config: twin)
+    config = {"guess": {"stride_periods": list(outcomes), "coarse_grid": None, "mirror_twin": True},
+              "grid": {}}
+    best = solve.solve_cold(None, config, accept=lambda r: True)
+    assert best.cot == 0.19 and best.iterations == 600
+    assert [s[0] for s in best.stages][-1] == "cot (twin)"
+    # rejected by the check, the twin's point loses to the guesses
+    best = solve.solve_cold(None, config, accept=lambda r: r.cot != 0.19)
+    assert best.cot == 0.21 and best.success
+
+
 def test_without_an_accepted_guess_a_converged_one_is_preferred(monkeypatch):
     outcomes = {0.30: _result(False, "Maximum_Iterations_Exceeded", 0.1, 10),
                 0.36: _result(True, "Solve_Succeeded", 0.3, 10),
                 0.42: _result(True, "Solve_Succeeded", 0.2, 10)}
     monkeypatch.setattr(solve, "_cold_stages", lambda tr, config, period: outcomes[period])
-    config = {"guess": {"stride_periods": list(outcomes), "coarse_grid": None}, "grid": {}}
+    config = {"guess": {"stride_periods": list(outcomes), "coarse_grid": None, "mirror_twin": False},
+              "grid": {}}
     best = solve.solve_cold(None, config, accept=lambda r: False)
     # the converged point is kept but recorded as a failure, so no chain starts from it
     assert best.cot == 0.2 and not best.success
@@ -56,7 +74,8 @@ def test_with_a_coarse_grid_every_guess_is_refined(monkeypatch):
                0.63: _result(True, "Solve_Succeeded", 0.24, 1000)}
     monkeypatch.setattr(solve, "_coarse_stage", lambda tr, config, period: coarse[period])
     monkeypatch.setattr(solve, "_refine", lambda tr, config, start: refined[start.cot])
-    config = {"guess": {"stride_periods": list(coarse), "coarse_grid": {"intervals_single": 3}},
+    config = {"guess": {"stride_periods": list(coarse), "coarse_grid": {"intervals_single": 3},
+                        "mirror_twin": False},
               "grid": {"intervals_single": 10}}
     best = solve.solve_cold(None, config, accept=lambda r: True)
     # the worst coarse point refines to the best CoT (TG0 at 2 m/s did so)

@@ -252,13 +252,36 @@ def test_verify_file_from_before_a_new_key(solved, tmp_path):
     assert "PASS CoT quadrature vs stored" in proc.stdout and "CoT between nodes" in proc.stdout
 
 
+def test_mirrored_twin_start_verifies_as_the_gait():
+    """guess.mirror_twin's start: RG2-FL solved cold, mirrored onto RG2 and re-solved
+    there. The mirror is nearly a solution already (the A1 is nearly symmetric:
+    83 iterations measured, against 646 for the twin's cold solve), and the result is
+    classified as RG2 and passes every check."""
+    from gallop.config import load_config
+    from gallop.gaits import get_gait
+    from gallop.solve import _mirrored_twin
+    from gallop.study import build_problem, solution_record
+    from gallop.verify import verify_solution
+
+    config = load_config(TEST_CONFIG)
+    _, tr = build_problem(config, get_gait("RG2"), 2.0)
+    result = _mirrored_twin(tr, config)
+    assert result.success, result.stages
+    assert result.stages[0][0].startswith("RG2-FL torque")
+    name, _, iterations, *_ = result.stages[-1]
+    assert name == "mirrored RG2-FL" and iterations < 300
+    checks, _ = verify_solution(solution_record(tr, result, {"provenance": {}, "warm_start": "cold"}),
+                                config)
+    assert all(c.ok for c in checks), [c.name for c in checks if not c.ok]
+
+
 @pytest.mark.slow
 def test_grid_continuation_refines_every_guess(tmp_path):
     """Two guesses on a 2/1 grid, each refined onto config/test.yaml's 3/2 grid."""
     import yaml
 
     study = yaml.safe_load((REPO_ROOT / "config" / "test.yaml").read_text())
-    study["guess"] = {"stride_periods": [0.30, 0.36],
+    study["guess"] = {"stride_periods": [0.30, 0.36], "mirror_twin": False,
                       "coarse_grid": {"intervals_single": 2, "intervals_other": 1}}
     cfg = tmp_path / "continuation.yaml"
     cfg.write_text(yaml.safe_dump(study))

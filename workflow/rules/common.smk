@@ -36,12 +36,14 @@ def previous_speed_solution(wildcards):
 
 
 def solve_runtime(wildcards):
-    """Minutes for a solve job: a cold seed tries every guessed stride period; a warm
-    step that fails, its retry with the other line search and each of its half steps
-    can take max_iter_warm iterations (8 runs with warm_halvings 2), and so can the two
-    stages of the torque restart, at 0.6 s per iteration, twice this machine's."""
+    """Minutes for a solve job: a cold seed tries every guessed stride period (with
+    guess.mirror_twin the twin gait's too, then re-solves its mirror); a warm step that
+    fails, its retry with the other line search and each of its half steps can take
+    max_iter_warm iterations (8 runs with warm_halvings 2), and so can the two stages
+    of the torque restart, at 0.6 s per iteration, twice this machine's."""
     if wildcards.speed == SEED:
-        return 60 * len(config["guess"]["stride_periods"])
+        twin = config["guess"]["mirror_twin"]
+        return 60 * len(config["guess"]["stride_periods"]) * (2 if twin else 1) + (30 if twin else 0)
     solver = config["solver"]
     runs = (2 ** (solver["warm_halvings"] + 1) - 1 + (1 if solver["warm_retry_line_search"] else 0)
             + (2 if solver["warm_torque_restart"] else 0))

@@ -119,9 +119,10 @@ properties:
   guess:
     type: object
     additionalProperties: false
-    required: [stride_periods, base_height, swing_height, single_fraction, coarse_power_abs]
+    required: [stride_periods, base_height, swing_height, single_fraction, coarse_power_abs, mirror_twin]
     properties:
       stride_periods: {type: array, minItems: 1, items: {$ref: "#/definitions/pos"}, description: "s"}
+      mirror_twin: {type: boolean, description: "cold solves also start from the twin gait's cold solve, mirrored"}
       base_height: {$ref: "#/definitions/pos", description: "m"}
       swing_height: {$ref: "#/definitions/pos", description: "m"}
       single_fraction: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 0.25}
