@@ -253,14 +253,19 @@ def _mirrored_twin(tr, config):
     from gallop.transcription import build_nlp
 
     twin_tr = build_nlp(tr.robot, tr.funcs, get_gait(twin_id(tr.gait.id)), tr.speed, config)
+    # the twin's starts are ranked without the caller's check, which is the gait's: it
+    # judges the mirror's re-solve
     twin = solve_cold(twin_tr, dict(config, guess=dict(config["guess"], mirror_twin=False)))
     twin.stages = [(f"{twin_tr.gait.id} {name}", *rest) for name, *rest in twin.stages]
-    if not twin.success:
-        return twin
     sol = twin_tr.unpack(twin.x)
     sol.update(footfall=footfall_from_events(twin_tr.gait, sol["durations"]),
                names=coordinate_names(tr.robot.model), attrs={"gait": twin_tr.gait.id})
-    x0, _ = warm_start_vector(tr, mirror_solution(sol, f"{twin_tr.gait.id} cold"))
+    x0 = np.clip(warm_start_vector(tr, mirror_solution(sol, f"{twin_tr.gait.id} cold"))[0],
+                 tr.lbx, tr.ubx)
+    if not twin.success:  # a failure too is returned as a point of tr's gait: mirrored
+        twin.x, twin.cot = x0, _cot(tr, x0)
+        twin.lam_x, twin.lam_g = np.zeros(x0.size), np.zeros(tr.lbg.size)
+        return twin
     result = _run(tr, "cot", x0, config["solver"], config["solver"]["max_iter"], from_solution=True)
     result.stages = [(f"mirrored {twin_tr.gait.id}", *result.stages[0][1:])]
     return _combine(twin, result)

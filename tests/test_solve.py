@@ -275,6 +275,46 @@ def test_mirrored_twin_start_verifies_as_the_gait():
     assert all(c.ok for c in checks), [c.name for c in checks if not c.ok]
 
 
+def test_failed_twin_is_returned_mirrored(monkeypatch):
+    """A twin that does not converge is still returned as a point of the gait's own
+    layout, mirrored (FR hip abduction = -FL's of the twin), not as the twin's point."""
+    import gallop.solve as solve
+    from gallop.config import load_config
+    from gallop.gaits import get_gait
+    from gallop.guess import guess_trajectory
+    from gallop.robot import coordinate_names
+    from gallop.solve import SolveResult
+    from gallop.study import build_problem
+
+    config = load_config(TEST_CONFIG)
+    _, tr = build_problem(config, get_gait("RG2"), 2.0)
+    names = coordinate_names(tr.robot.model)
+    twin_x = {}
+
+    def failed_cold(twin_tr, cfg, accept=None):
+        traj = guess_trajectory(twin_tr.robot, twin_tr.gait, 2.0, twin_tr.intervals, cfg["guess"],
+                                0.36)
+        traj["q"][:, 6:] += np.random.default_rng(0).uniform(-0.05, 0.05, traj["q"][:, 6:].shape)
+        x = twin_tr.pack(traj)
+        twin_x["traj"] = twin_tr.unpack(x)
+        status = "Maximum_Iterations_Exceeded"
+        return SolveResult(False, status, 3, 1.0, x, np.zeros(x.size), np.zeros(twin_tr.lbg.size),
+                           0.5, [("cot", status, 3, 1.0, 0.5)])
+
+    monkeypatch.setattr(solve, "solve_cold", failed_cold)
+    result = solve._mirrored_twin(tr, config)
+    assert not result.success and result.stages[0][0] == "RG2-FL cot"
+    assert result.x.size == tr.layout.size and result.lam_g.size == tr.lbg.size
+    mine = tr.unpack(result.x)
+    # compared at the knots: the resampling onto the same grid re-interpolates midpoints
+    knots = np.concatenate([np.flatnonzero(mine["domain"] == d)[::2]
+                            for d in range(tr.gait.n_domains)])
+    q, q_twin = mine["q"][knots], twin_x["traj"]["q"][knots]
+    col = names.index
+    np.testing.assert_allclose(q[:, col("FR_hip_joint")], -q_twin[:, col("FL_hip_joint")], atol=1e-9)
+    np.testing.assert_allclose(q[:, col("RL_thigh_joint")], q_twin[:, col("RR_thigh_joint")], atol=1e-9)
+
+
 @pytest.mark.slow
 def test_grid_continuation_refines_every_guess(tmp_path):
     """Two guesses on a 2/1 grid, each refined onto config/test.yaml's 3/2 grid."""
