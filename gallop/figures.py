@@ -43,7 +43,8 @@ def plot_cot(table, ax=None):
 
 def plot_torso(solutions, speed):
     """Torso roll, pitch, yaw (deg) over one normalised stride; `solutions`: gait -> dict."""
-    fig, axes = plt.subplots(3, 4, figsize=(12, 7), sharex=True, squeeze=False)
+    # one y scale per row, so the flight classes compare at a glance
+    fig, axes = plt.subplots(3, 4, figsize=(12, 7), sharex=True, sharey="row", squeeze=False)
     for col, flights in enumerate(FLIGHT_COLOURS):
         for gait, sol in solutions.items():
             if gait[1:3] != flights:
@@ -53,14 +54,15 @@ def plot_torso(solutions, speed):
                 axes[row, col].plot(phase, np.degrees(sol["q"][:, k]), STYLE_LINES[gait[0]],
                                     color=FLIGHT_COLOURS[flights], label=gait)
         axes[0, col].set_title(f"{flights} at {speed:.1f} m/s")
-        for row, name in enumerate(("roll", "pitch", "yaw")):
-            axes[row, col].set_ylabel(f"{name} (deg)")
         axes[-1, col].set_xlabel("stride phase (-)")
         if axes[0, col].get_legend_handles_labels()[0]:
             axes[0, col].legend(fontsize=8)
         else:  # an empty panel says why, rather than look like a plotting fault
             axes[0, col].text(0.5, 0.5, "no converged solution", ha="center", va="center",
                               transform=axes[0, col].transAxes, fontsize=9)
+    for row, name in enumerate(("roll", "pitch", "yaw")):
+        axes[row, 0].set_ylabel(f"{name} (deg)")
+    fig.tight_layout()
     return fig
 
 
