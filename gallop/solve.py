@@ -305,13 +305,14 @@ def solve_cold(tr, config, accept=None):
         result = solve()
         ok = result.success and (accept is None or accept(result))
         log.info("start %s: %s, CoT %.4f, %s", start, result.status, result.cot,
-                 "accepted" if ok else "rejected")
+                 "passes the check" if ok else "rejected")
         iterations += result.iterations
         seconds += result.solve_time_s
         stages += _label(result.stages, start, "" if ok else ", rejected")
         if best is None or _rank(result, ok) < best[0]:
-            best = (_rank(result, ok), result)
-    (rejected, _, _), result = best
+            best = (_rank(result, ok), result, start)
+    (rejected, _, _), result, start = best
+    log.info("kept start %s (CoT %.4f)", start, result.cot)
     result.iterations, result.solve_time_s, result.stages = iterations, seconds, stages
     return _rejected(result) if rejected and result.success else result
 
