@@ -111,11 +111,9 @@ solver:
                              # point of another grid (a cold solve's refinement, a resampled seed);
                              # Ipopt's default 1e-2 undid much of RGE's 3/2 point: 750 iterations
                              # onto 10/5 against 435
-  regrid_mu_init: 1.0e-5     # Ipopt mu_init for a converged solution resampled onto another grid, at
-                             # its own speed or not (the mesh check): from Ipopt's 0.1 TGE's refinement
-                             # onto 20/10 ran 3,000 iterations unconverged (CoT -1.3%), from 1e-5 it
-                             # converged (3,662 iterations, -1.6%)
-  max_iter_regrid: 8000      # that solve's limit: twice the nodes, and a start without multipliers
+  max_iter_regrid: 8000      # Ipopt max_iter from a converged solution resampled onto another grid (the
+                             # mesh check; no multipliers carried over): TGE's refinement onto 20/10
+                             # crept along a valley for 3,000 iterations (CoT -1.3%), converged in 3,662
   linear_solver: mumps
   objective_scale: 100.0     # Ipopt obj_scaling_factor
   mu_strategy: adaptive      # Ipopt barrier update (adaptive: fewer iterations here)

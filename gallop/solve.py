@@ -50,14 +50,12 @@ class SolveResult:
     stages: list = field(default_factory=list)
 
 
-def ipopt_options(solver_cfg, warm, max_iter, restoration_start=False, from_solution=False,
-                  mu_init=None):
+def ipopt_options(solver_cfg, warm, max_iter, restoration_start=False, from_solution=False):
     """Ipopt options of one run.
 
     `warm`: from a neighbour's solution with its multipliers; `from_solution`: from a
     converged point of another grid without them (a refinement, a resampled seed);
-    `restoration_start`: begin with Ipopt's feasibility restoration; `mu_init`: the
-    initial barrier parameter, if not Ipopt's (or the warm start's) own.
+    `restoration_start`: begin with Ipopt's feasibility restoration.
     """
     opts = {
         "ipopt.tol": solver_cfg["tol"],
@@ -79,7 +77,8 @@ def ipopt_options(solver_cfg, warm, max_iter, restoration_start=False, from_solu
     if warm:
         # Ipopt clips starting multipliers at warm_start_mult_init_max (default 1e6); ours
         # reach 1.6e4, 1.6e6 after the objective scaling, and the clipped ones made a
-        # converged point look 1e5 dual-infeasible (17 iterations to re-solve it, not 2)
+        # converged point look 1e5 dual-infeasible (17 iterations to re-solve it, not 2).
+        # mu_init acts only under mu_strategy monotone: the adaptive barrier sets its own
         opts.update({"ipopt.warm_start_init_point": "yes", "ipopt.mu_init": 1e-6,
                      "ipopt.warm_start_mult_init_max": 1e20,
                      # how far the neighbour's point and multipliers are moved off their
@@ -95,8 +94,6 @@ def ipopt_options(solver_cfg, warm, max_iter, restoration_start=False, from_solu
         push = solver_cfg["refine_bound_push"]
         opts.update({"ipopt.bound_push": push, "ipopt.bound_frac": push,
                      "ipopt.slack_bound_push": push, "ipopt.slack_bound_frac": push})
-    if mu_init is not None:
-        opts["ipopt.mu_init"] = mu_init
     if restoration_start:
         # first the feasibility problem with a proximity term to the start: the point
         # nearest the neighbour's that meets the new speed, then the CoT; Ipopt's
@@ -106,9 +103,8 @@ def ipopt_options(solver_cfg, warm, max_iter, restoration_start=False, from_solu
 
 
 def _run(tr, stage, x0, solver_cfg, max_iter, lam=None, restoration_start=False,
-         from_solution=False, mu_init=None):
-    opts = ipopt_options(solver_cfg, lam is not None, max_iter, restoration_start, from_solution,
-                         mu_init)
+         from_solution=False):
+    opts = ipopt_options(solver_cfg, lam is not None, max_iter, restoration_start, from_solution)
     if stage == "torque":  # only a starting point for the CoT stage: a loose tolerance
         opts.update({"ipopt.tol": 1e-4, "ipopt.acceptable_tol": 1e-3})
     derivs = tr.derivatives(stage)  # structured exact derivatives (gallop.derivatives)
@@ -351,24 +347,23 @@ def _at_speed(tr, speed, config):
     return build_nlp(tr.robot, tr.funcs, tr.gait, speed, config)
 
 
-def _step(tr, config, x0, lam, from_speed, halvings, limit, mu_init=None):
+def _step(tr, config, x0, lam, from_speed, halvings, limit):
     """Warm step from a point at `from_speed` to tr's speed; a failed step is retried
     as two half steps (recursively, `halvings` deep), each from the one before with
     its multipliers."""
-    result = _run(tr, "cot", x0, config["solver"], limit, lam, from_solution=lam is None,
-                  mu_init=mu_init)
+    result = _run(tr, "cot", x0, config["solver"], limit, lam, from_solution=lam is None)
     result.stages = [(f"warm step {from_speed:.3f} -> {tr.speed:.3f} m/s", *result.stages[0][1:])]
     if result.success or halvings == 0 or abs(tr.speed - from_speed) < 1e-9:
         return result  # at the same speed (a seed from another grid) a half step repeats it
-    return _combine(result, _halves(tr, config, x0, lam, from_speed, halvings, limit, mu_init))
+    return _combine(result, _halves(tr, config, x0, lam, from_speed, halvings, limit))
 
 
-def _halves(tr, config, x0, lam, from_speed, halvings, limit, mu_init=None):
+def _halves(tr, config, x0, lam, from_speed, halvings, limit):
     """The step from `from_speed` to tr's speed as two half steps (each halved again
     when it fails, `halvings` deep in all)."""
     mid = _at_speed(tr, 0.5 * (from_speed + tr.speed), config)
     log.info("retrying in two halves through %.3f m/s", mid.speed)
-    half = _step(mid, config, x0, lam, from_speed, halvings - 1, limit, mu_init)
+    half = _step(mid, config, x0, lam, from_speed, halvings - 1, limit)
     if not half.success:
         return half
     rest = _step(tr, config, half.x, (half.lam_x, half.lam_g), mid.speed, halvings - 1,
@@ -395,13 +390,12 @@ def solve_warm(tr, config, seed, accept=None):
     x0, lam = warm_start_vector(tr, seed)
     from_speed = float(seed["attrs"]["speed"])
     moves = abs(tr.speed - from_speed) > 1e-9  # not a seed re-solved on another grid
-    # a seed on another grid is resampled without multipliers: a weaker start, which
-    # gets its own limit and barrier start (from Ipopt's mu_init 0.1, TGE's refinement
-    # onto 20/10 crept for 3,000 iterations; from 1e-5 it converged in 3,662)
+    # a seed on another grid is resampled without multipliers: a weaker start on more
+    # nodes, which gets its own limit (TGE refined onto 20/10 crept along a valley for
+    # 3,000 iterations, at CoT -1.3%, and converged in 3,662)
     regrid = lam is None and list(seed["attrs"].get("intervals", [])) != list(tr.intervals)
     limit = solver_cfg["max_iter_warm" if lam is not None else
                        "max_iter_regrid" if regrid else "max_iter"]
-    mu_init = solver_cfg["regrid_mu_init"] if regrid else None
     rejected = []
 
     def ok(result):  # converged and accepted; a rejected convergence is kept aside
@@ -410,7 +404,7 @@ def solve_warm(tr, config, seed, accept=None):
             rejected.append(result)
         return good
 
-    result = _step(tr, config, x0, lam, from_speed, 0, limit, mu_init)
+    result = _step(tr, config, x0, lam, from_speed, 0, limit)
     good = ok(result)
     if not good and moves and solver_cfg["warm_retry_line_search"]:
         # each line search converges steps the other stops at max_iter_warm on: RG2
@@ -420,7 +414,7 @@ def solve_warm(tr, config, seed, accept=None):
         other = OTHER_LINE_SEARCH[solver_cfg["line_search_warm"]]
         log.info("warm step failed (%s); retrying with the %s line search", result.status, other)
         switched = dict(config, solver=dict(solver_cfg, line_search_warm=other))
-        retry = _step(tr, switched, x0, lam, from_speed, 0, limit, mu_init)
+        retry = _step(tr, switched, x0, lam, from_speed, 0, limit)
         result = _combine(result, _noted(retry, f"{other} line search"))
         good = ok(result)
     if not good and moves and solver_cfg["warm_halvings"] > 0:
@@ -429,7 +423,7 @@ def solve_warm(tr, config, seed, accept=None):
         # 204 + 242 and 292 + 155 (docs/measurements.md, half steps)
         log.info("warm step failed (%s)", result.status)
         result = _combine(result, _halves(tr, config, x0, lam, from_speed,
-                                          solver_cfg["warm_halvings"], limit, mu_init))
+                                          solver_cfg["warm_halvings"], limit))
         good = ok(result)
     if not good and solver_cfg["warm_torque_restart"]:
         log.info("warm step failed (%s); restarting from the squared-torque stage", result.status)

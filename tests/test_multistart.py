@@ -96,7 +96,7 @@ def test_failed_warm_step_is_retried_from_restoration(monkeypatch, first_ok, ret
     seen = []
 
     def run(tr, stage, x0, solver_cfg, max_iter, lam=None, restoration_start=False,
-            from_solution=False, mu_init=None):
+            from_solution=False):
         assert not from_solution  # the neighbour's multipliers came with it: a warm start
         seen.append(restoration_start)
         ok = first_ok or restoration_start
@@ -118,7 +118,7 @@ def _line_search_run(converges_with, log):
     """A fake Ipopt run that converges only with the line searches in `converges_with`;
     its CoT says which line search it ran with (0.2 penalty, 0.3 filter)."""
     def run(tr, stage, x0, solver_cfg, max_iter, lam=None, restoration_start=False,
-            from_solution=False, mu_init=None):
+            from_solution=False):
         search = solver_cfg["line_search_warm"]
         log.append(search)
         ok = search in converges_with
@@ -183,7 +183,7 @@ def _speed_limited_run(reach, log):
     """A fake Ipopt run that converges only when the start is within `reach` m/s of
     the target (the start's speed is carried in x0[0])."""
     def run(tr, stage, x0, solver_cfg, max_iter, lam=None, restoration_start=False,
-            from_solution=False, mu_init=None):
+            from_solution=False):
         log.append((round(float(x0[0]), 3), tr.speed, lam is not None))
         ok = abs(tr.speed - x0[0]) <= reach + 1e-9
         result = _result(ok, "Solve_Succeeded" if ok else "Maximum_Iterations_Exceeded", 0.2, 100)
@@ -230,7 +230,7 @@ def test_failed_half_steps_restart_from_the_torque_stage(monkeypatch, restart_ok
     log = []
 
     def run(tr, stage, x0, solver_cfg, max_iter, lam=None, restoration_start=False,
-            from_solution=False, mu_init=None):
+            from_solution=False):
         log.append((stage, tr.speed, lam is not None, from_solution, float(x0[0])))
         ok = stage == "torque" or (lam is None and restart_ok)
         result = _result(ok, "Solve_Succeeded" if ok else "Maximum_Iterations_Exceeded", 0.2, 100)
@@ -263,45 +263,34 @@ def test_a_seed_at_the_same_speed_is_not_halved(monkeypatch):
     monkeypatch.setattr(solve, "_run", _speed_limited_run(-1.0, log))  # never converges
     monkeypatch.setattr(solve, "warm_start_vector", lambda tr, seed: (np.array([2.0]), None))
     config = {"solver": {"max_iter_warm": 100, "max_iter": 300, "max_iter_regrid": 800,
-                         "regrid_mu_init": 1e-5, "warm_halvings": 1, "warm_retry_line_search": False,
+                         "warm_halvings": 1, "warm_retry_line_search": False,
                          "warm_torque_restart": False, "warm_retry_restoration": False}}
     result = solve.solve_warm(SimpleNamespace(speed=2.0, intervals=[10, 5]), config,
                               seed={"attrs": {"speed": 2.0, "intervals": [5, 2]}})
     assert len(log) == 1 and not result.success
 
 
-@pytest.mark.parametrize("seed_intervals, lam, limit, mu_init", [
-    ([5, 2], None, 800, 1e-5),              # another grid (the mesh check): its own limit and barrier
-    ([10, 5], None, 300, None),             # this grid, no multipliers (a mirrored file): the cold limit
-    ([10, 5], (np.zeros(1),) * 2, 100, None),  # a neighbour with its multipliers: a warm step
+@pytest.mark.parametrize("seed_intervals, lam, limit", [
+    ([5, 2], None, 800),                # another grid (the mesh check): its own limit
+    ([10, 5], None, 300),               # this grid, no multipliers (a mirrored file): the cold limit
+    ([10, 5], (np.zeros(1),) * 2, 100),  # a neighbour with its multipliers: a warm step
 ])
-def test_a_seed_from_another_grid_gets_its_own_limit_and_barrier(monkeypatch, seed_intervals, lam,
-                                                                 limit, mu_init):
+def test_a_seed_from_another_grid_gets_its_own_limit(monkeypatch, seed_intervals, lam, limit):
     seen = []
 
     def run(tr, stage, x0, solver_cfg, max_iter, lam=None, restoration_start=False,
-            from_solution=False, mu_init=None):
-        seen.append((max_iter, mu_init, from_solution))
+            from_solution=False):
+        seen.append((max_iter, from_solution))
         return _result(True, "Solve_Succeeded", 0.2, 10)
 
     monkeypatch.setattr(solve, "_run", run)
     monkeypatch.setattr(solve, "warm_start_vector", lambda tr, seed: (np.array([2.0]), lam))
     config = {"solver": {"max_iter_warm": 100, "max_iter": 300, "max_iter_regrid": 800,
-                         "regrid_mu_init": 1e-5, "warm_halvings": 0, "warm_retry_line_search": False,
+                         "warm_halvings": 0, "warm_retry_line_search": False,
                          "warm_torque_restart": False, "warm_retry_restoration": False}}
     solve.solve_warm(SimpleNamespace(speed=2.0, intervals=[10, 5]), config,
                      seed={"attrs": {"speed": 2.0, "intervals": seed_intervals}})
-    assert seen == [(limit, mu_init, lam is None)]
-
-
-def test_mu_init_reaches_ipopt_options():
-    from gallop.config import load_config
-
-    solver_cfg = load_config(None)["solver"]
-    assert "ipopt.mu_init" not in solve.ipopt_options(solver_cfg, False, 10, from_solution=True)
-    opts = solve.ipopt_options(solver_cfg, False, 10, from_solution=True, mu_init=solver_cfg["regrid_mu_init"])
-    assert opts["ipopt.mu_init"] == solver_cfg["regrid_mu_init"]
-    assert solve.ipopt_options(solver_cfg, True, 10)["ipopt.mu_init"] == 1e-6  # a warm start's own
+    assert seen == [(limit, lam is None)]
 
 
 @pytest.mark.parametrize("line_search", ["filter", "cg-penalty"])

@@ -138,7 +138,7 @@ properties:
   solver:
     type: object
     additionalProperties: false
-    required: [tol, constr_viol_tol, max_iter, max_iter_warm, max_iter_coarse, warm_retry_line_search, warm_halvings, warm_torque_restart, warm_retry_restoration, warm_gap_max, warm_bound_push, refine_bound_push, regrid_mu_init, max_iter_regrid, linear_solver, objective_scale, mu_strategy, line_search_cold, line_search_warm,
+    required: [tol, constr_viol_tol, max_iter, max_iter_warm, max_iter_coarse, warm_retry_line_search, warm_halvings, warm_torque_restart, warm_retry_restoration, warm_gap_max, warm_bound_push, refine_bound_push, max_iter_regrid, linear_solver, objective_scale, mu_strategy, line_search_cold, line_search_warm,
                print_level, compile, cache_dir]
     properties:
       tol: {$ref: "#/definitions/pos"}
@@ -152,8 +152,7 @@ properties:
       warm_gap_max: {type: number, minimum: 0, description: "m/s; after a failed neighbour, a warm step whose nearest converged speed is farther than this is recorded as Not_Attempted instead of solved"}
       warm_bound_push: {type: number, exclusiveMinimum: 0, maximum: 0.1, description: "Ipopt warm_start_bound_push, _mult_bound_push and _slack_bound_push of a warm step"}
       refine_bound_push: {type: number, exclusiveMinimum: 0, maximum: 0.5, description: "Ipopt bound_push, bound_frac, slack_bound_push and slack_bound_frac from a converged point of another grid"}
-      regrid_mu_init: {type: number, exclusiveMinimum: 0, description: "Ipopt mu_init for a converged solution resampled onto another grid (no multipliers to carry over), e.g. the mesh check"}
-      max_iter_regrid: {type: integer, minimum: 1, description: "Ipopt max_iter for that solve"}
+      max_iter_regrid: {type: integer, minimum: 1, description: "Ipopt max_iter from a converged solution resampled onto another grid (no multipliers to carry over), e.g. the mesh check"}
       warm_retry_line_search: {type: boolean, description: "retry a failed warm step once with the other line search (filter or cg-penalty) before its halves"}
       linear_solver: {type: string, enum: [mumps]}
       objective_scale: {$ref: "#/definitions/pos", description: "Ipopt obj_scaling_factor"}
