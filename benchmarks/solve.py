@@ -78,41 +78,44 @@ def jacobian_cost(config, nodes=1000):
             pin.getFrameAccelerationDerivatives(model, data, fid, lwa)
             pin.getFrameJacobian(model, data, fid, lwa)
 
-    residual, rnea_fext = residual_jacobian_cost(robot, z, fext_joints=[
-        model.frames[fid].parentJoint for fid in robot.foot_frame_ids.values()])
     return dict(single=single, mapped=mapped, rnea=rnea, rnea_feet=_per_call(with_feet),
-                residual=residual, rnea_fext=rnea_fext)
+                **residual_jacobian_cost(robot, z, fext_joints=[
+                    model.frames[fid].parentJoint for fid in robot.foot_frame_ids.values()]))
 
 
 def residual_jacobian_cost(robot, z, fext_joints):
     """Seconds per node of the dynamics constraint's Jacobian alone (the residual
-    M a + h - S^T u - sum J_i^T f_i: 18 x 78, compiled like the node function, mapped),
-    and of computeRNEADerivatives with the feet's forces as external forces (fext at
-    the calf joints): the same quantity's derivatives, the same state."""
+    M a + h - S^T u - sum J_i^T f_i: 18 x 78, mapped), as the NLP evaluates it
+    (gallop.rnea_derivatives, compiled like the node function) and by CasADi's AD of
+    the recursion, and of computeRNEADerivatives with the feet's forces as external
+    forces (fext at the calf joints): the same quantity's derivatives, the same state."""
     import tempfile
 
     import casadi as ca
     import pinocchio as pin
 
-    from gallop.compiled import NODE_OUT, _symbolic, compile_library
+    from gallop.compiled import NODE_OUT, _symbolic, compile_library, residual_jacobian_function
     from gallop.dynamics import build_dynamics
 
     node = _symbolic(build_dynamics(robot))[0]
     sym = ca.SX.sym("z", 78)
-    residual = ca.Function("gallop_residual", [sym], [node(sym)[NODE_OUT["residual"]]])
-    nodes = z.shape[1]
+    ad = ca.Function("gallop_residual", [sym], [node(sym)[NODE_OUT["residual"]]]).jacobian()
+    nodes, cost = z.shape[1], {}
     with tempfile.TemporaryDirectory() as tmp:
-        library = Path(tmp) / "gallop_residual.so"
-        compile_library([residual.jacobian()], library)
-        jac = ca.external(residual.jacobian().name(), str(library))
-        mapped_fn, outs = jac.map(nodes), np.zeros((18, nodes))
-        ours = _per_call(lambda: mapped_fn(z, outs), n=5) / nodes
+        for key, fun in (("residual", residual_jacobian_function(robot)), ("residual_ad", ad)):
+            library = Path(tmp) / f"{fun.name()}.so"
+            compile_library([fun], library)
+            jac = ca.external(fun.name(), str(library))
+            ins = [z] + [np.zeros((18, nodes))] * (jac.n_in() - 1)  # AD's takes the outputs too
+            mapped_fn, outs = jac.map(nodes), np.zeros((18, nodes))
+            cost[key] = _per_call(lambda: mapped_fn(*ins), n=5) / nodes
     model, data = robot.model, robot.model.createData()
     q, v, a = z[:18, 0], z[18:36, 0], z[36:54, 0]
     fext = pin.StdVec_Force()
     for j in range(model.njoints):
         fext.append(pin.Force(np.r_[z[66:69, 0], np.zeros(3)]) if j in fext_joints else pin.Force.Zero())
-    return ours, _per_call(lambda: pin.computeRNEADerivatives(model, data, q, v, a, fext))
+    cost["rnea_fext"] = _per_call(lambda: pin.computeRNEADerivatives(model, data, q, v, a, fext))
+    return cost
 
 
 def _measure(path, config):
@@ -250,9 +253,11 @@ def main():
           f"per Python call; pinocchio computeRNEADerivatives {c['rnea']:.1f} us, with the feet's "
           f"kinematics derivatives {c['rnea_feet']:.1f} us; ratio (mapped) {c['mapped'] / c['rnea']:.2f} "
           f"and {c['mapped'] / c['rnea_feet']:.2f}", flush=True)
-    print(f"dynamics constraint's Jacobian alone (18 x 78) per node: {c['residual']:.1f} us mapped; "
-          f"pinocchio computeRNEADerivatives with the feet's forces (fext) {c['rnea_fext']:.1f} us; "
-          f"ratio {c['residual'] / c['rnea_fext']:.2f}", flush=True)
+    print(f"dynamics constraint's Jacobian alone (18 x 78) per node: {c['residual']:.1f} us mapped "
+          f"(analytic, as the NLP uses it; CasADi's AD {c['residual_ad']:.1f} us); pinocchio "
+          f"computeRNEADerivatives with the feet's forces (fext) {c['rnea_fext']:.1f} us; "
+          f"ratio {c['residual'] / c['rnea_fext']:.2f} (AD {c['residual_ad'] / c['rnea_fext']:.2f})",
+          flush=True)
     for gid in args.gaits:
         record = args.out / gid / "benchmark.json"
         earlier = json.loads(record.read_text()) if record.exists() and not args.force else None

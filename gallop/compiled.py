@@ -9,12 +9,16 @@ The NLP's nonlinear parts are two small functions evaluated at every node and ev
 
 node is generated as C with its Jacobian and reverse derivative, and hess beside it
 (gallop.derivatives assembles the NLP's Hessian from it: 100k instructions against
-186k for the Jacobian of the reverse derivative, which also carries J^T), compiled
+186k for the Jacobian of the reverse derivative, which also carries J^T). The
+Jacobian's dynamics rows are gallop.rnea_derivatives' analytic ones (17,700
+instructions against 30,860 for CasADi's AD of the recursion), the foot rows AD. All
+are compiled
 into a shared library named by a hash of the model and CasADi's version, and mapped
 over the nodes by the transcription. With compile off, the same SX functions are
 used uncompiled.
 
-Public names: NODE_OUT, NodeFunctions, node_functions, compile_library.
+Public names: NODE_OUT, NodeFunctions, node_functions, compile_library,
+residual_jacobian_function.
 """
 
 import hashlib
@@ -60,6 +64,30 @@ def _symbolic(dyn):
     return node, hess, impact
 
 
+def residual_jacobian_function(robot, name="gallop_residual_jac"):
+    """The dynamics residual's analytic Jacobian (18, 78) as an SX function of z, on the
+    sparsity of CasADi's AD of the residual (the entries it adds are zero by symmetry:
+    the base position's columns, among others; tests check both)."""
+    from gallop.dynamics import build_dynamics
+    from gallop.rnea_derivatives import residual_jacobian
+
+    z = ca.SX.sym("z", 78)
+    q, v, a, u, f = z[0:18], z[18:36], z[36:54], z[54:66], z[66:78]
+    ad = ca.jacobian(build_dynamics(robot).residual(q, v, a, u, f), z)
+    return ca.Function(name, [z], [ca.project(residual_jacobian(robot, q, v, a, f), ad.sparsity())])
+
+
+def _node_jacobian(robot, node):
+    """node.jacobian() with the residual's rows from residual_jacobian_function: the
+    same name and signature, so the compiled library's one replaces CasADi's."""
+    ad = node.jacobian()
+    z, out = ca.SX.sym("z", 78), ca.SX.sym("out", ad.sparsity_in(1))
+    J = ad(z, out)
+    J = ca.vertcat(residual_jacobian_function(robot)(z), J[NODE_OUT["residual"].stop:, :])
+    return ca.Function(ad.name(), [z, out], [ca.project(J, ad.sparsity_out(0))],
+                       ad.name_in(), ad.name_out())
+
+
 def _model_key(robot):
     m = robot.model
     parts = [ca.__version__, CODEGEN_REVISION, str(robot.foot_frame_ids)]
@@ -74,7 +102,7 @@ def _model_key(robot):
     return hashlib.sha256("|".join(parts).encode()).hexdigest()[:16]
 
 
-CODEGEN_REVISION = "cse-2-hess"  # part of the cache key: bump when the generated code changes
+CODEGEN_REVISION = "cse-3-analytic-jac"  # part of the cache key: bump when the generated code changes
 
 
 def _with_cse(fun):
@@ -116,7 +144,7 @@ def node_functions(robot, dyn, compile=True, cache_dir=".gallop-cache"):
     library = Path(cache_dir).resolve() / f"gallop_nlp_{_model_key(robot)}.so"
     if not library.exists():
         log.info("compiling NLP functions into %s", library)
-        compile_library([node, node.jacobian(), node.reverse(1), hess], library)
+        compile_library([node, _node_jacobian(robot, node), node.reverse(1), hess], library)
     # impact is evaluated at 4 events only; CasADi's virtual machine is fast enough there
     return NodeFunctions(ca.external("gallop_node", str(library)),
                          ca.external("gallop_node_hess", str(library)), impact)
