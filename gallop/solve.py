@@ -36,7 +36,9 @@ class SolveResult:
     """What a solve returns, converged or not.
 
     `stages` lists every Ipopt run behind it as (name, status, iterations, seconds,
-    CoT of its end point); the solution file keeps it in its provenance.
+    CoT of its end point); the solution file keeps it in its provenance. `violation`
+    is the largest constraint violation at x (Ipopt's unscaled inf_pr at its last
+    iterate), inf where x is not a point of this problem's own run.
     """
 
     success: bool
@@ -48,6 +50,7 @@ class SolveResult:
     lam_g: np.ndarray
     cot: float
     stages: list = field(default_factory=list)
+    violation: float = float("inf")
 
 
 def ipopt_options(solver_cfg, warm, max_iter, restoration_start=False, from_solution=False):
@@ -126,7 +129,8 @@ def _run(tr, stage, x0, solver_cfg, max_iter, lam=None, restoration_start=False,
     return SolveResult(success, stats["return_status"],
                        int(stats["iter_count"]), elapsed, x, np.array(sol["lam_x"]).ravel(),
                        np.array(sol["lam_g"]).ravel(), cot,
-                       [(stage, stats["return_status"], int(stats["iter_count"]), elapsed, cot)])
+                       [(stage, stats["return_status"], int(stats["iter_count"]), elapsed, cot)],
+                       float(stats["iterations"]["inf_pr"][-1]))
 
 
 def _cot(tr, x):
@@ -217,8 +221,10 @@ def _refine(tr, config, coarse_result):
 
 
 def _rank(result, ok):
-    # verified before merely converged before failed, then the lowest CoT
-    return (not ok, not result.success, result.cot)
+    # verified before merely converged before failed; then the lowest CoT, and among
+    # failures the point nearest feasibility (a failure's CoT says little: TGE's mesh
+    # check stopped at 0.2183, its torque restart after it at 0.3287)
+    return (not ok, not result.success, result.cot if result.success else result.violation)
 
 
 def _rejected(result):
@@ -264,7 +270,7 @@ def _mirrored_twin(tr, config):
     x0 = np.clip(warm_start_vector(tr, mirror_solution(sol, f"{twin_tr.gait.id} cold"))[0],
                  tr.lbx, tr.ubx)
     if not twin.success:  # a failure too is returned as a point of tr's gait: mirrored
-        twin.x, twin.cot = x0, _cot(tr, x0)
+        twin.x, twin.cot, twin.violation = x0, _cot(tr, x0), float("inf")
         twin.lam_x, twin.lam_g = np.zeros(x0.size), np.zeros(tr.lbg.size)
         return twin
     result = _run(tr, "cot", x0, config["solver"], config["solver"]["max_iter"], from_solution=True)
@@ -365,6 +371,7 @@ def _halves(tr, config, x0, lam, from_speed, halvings, limit):
     log.info("retrying in two halves through %.3f m/s", mid.speed)
     half = _step(mid, config, x0, lam, from_speed, halvings - 1, limit)
     if not half.success:
+        half.violation = float("inf")  # a point of the half speed's problem, not of tr's
         return half
     rest = _step(tr, config, half.x, (half.lam_x, half.lam_g), mid.speed, halvings - 1,
                  config["solver"]["max_iter_warm"])
@@ -385,6 +392,9 @@ def solve_warm(tr, config, seed, accept=None):
         Independent check of a converged result (e.g. verify): a rejected one counts
         as a failure for the retries, and is returned, marked as a failure
         (`_rejected`), only if no retry does better.
+
+    When every attempt fails, the point returned (and stored) is the attempt's that
+    ended nearest feasibility (SolveResult.violation), not the last fallback's.
     """
     solver_cfg = config["solver"]
     x0, lam = warm_start_vector(tr, seed)
@@ -396,9 +406,10 @@ def solve_warm(tr, config, seed, accept=None):
     regrid = lam is None and list(seed["attrs"].get("intervals", [])) != list(tr.intervals)
     limit = solver_cfg["max_iter_warm" if lam is not None else
                        "max_iter_regrid" if regrid else "max_iter"]
-    rejected = []
+    rejected, attempts = [], []
 
     def ok(result):  # converged and accepted; a rejected convergence is kept aside
+        attempts.append(result)
         good = result.success and (accept is None or accept(result))
         if result.success and not good:
             rejected.append(result)
@@ -438,9 +449,13 @@ def solve_warm(tr, config, seed, accept=None):
                      from_solution=lam is None)
         result = _combine(result, _noted(retry, "restoration start"))
         good = ok(result)
-    if not good and rejected:  # a rejected convergence beats none
-        best = min(rejected, key=lambda r: r.cot)
+    if not good:  # a rejected convergence beats none; else the point nearest feasibility
+        best = min(rejected, key=lambda r: r.cot) if rejected else \
+            min(attempts, key=lambda r: r.violation)
+        if best is not result:
+            log.info("keeping the attempt %s (constraint violation %.2g, CoT %.4f)",
+                     best.stages[-1][0], best.violation, best.cot)
         best.iterations, best.solve_time_s, best.stages = (result.iterations, result.solve_time_s,
                                                            result.stages)
-        result = _rejected(best)
+        result = _rejected(best) if rejected else best
     return result

@@ -13,9 +13,10 @@ import gallop.solve as solve
 from gallop.solve import SolveResult
 
 
-def _result(success, status, cot, iterations):
+def _result(success, status, cot, iterations, violation=1e-9):
     return SolveResult(success, status, iterations, 10.0 * iterations, np.array([cot]), np.zeros(1),
-                       np.zeros(1), cot, [("cot", status, iterations, 10.0 * iterations, cot)])
+                       np.zeros(1), cot, [("cot", status, iterations, 10.0 * iterations, cot)],
+                       violation)
 
 
 def test_lowest_verified_cot_wins_and_effort_is_summed(monkeypatch):
@@ -63,6 +64,18 @@ def test_without_an_accepted_guess_a_converged_one_is_preferred(monkeypatch):
     # the converged point is kept but recorded as a failure, so no chain starts from it
     assert best.cot == 0.2 and not best.success
     assert best.status == "Solve_Succeeded (rejected)"
+
+
+def test_without_a_converged_guess_the_one_nearest_feasibility_is_kept(monkeypatch):
+    # not the lowest CoT: an infeasible point's CoT can be anything
+    outcomes = {0.30: _result(False, "Maximum_Iterations_Exceeded", 0.10, 10, violation=3.0),
+                0.36: _result(False, "Maximum_Iterations_Exceeded", 0.30, 10, violation=2e-4),
+                0.42: _result(False, "Restoration_Failed", 0.20, 10, violation=0.5)}
+    monkeypatch.setattr(solve, "_cold_stages", lambda tr, config, period: outcomes[period])
+    config = {"guess": {"stride_periods": list(outcomes), "coarse_grid": None, "mirror_twin": False},
+              "grid": {}}
+    best = solve.solve_cold(None, config, accept=lambda r: True)
+    assert best.cot == 0.30 and not best.success and best.iterations == 30
 
 
 def test_with_a_coarse_grid_every_guess_is_refined(monkeypatch):
@@ -340,3 +353,25 @@ def test_start_from_a_solution_stays_at_its_active_bounds():
         moved[from_solution] = np.abs(start - optimum).max()
     assert moved[False] > 1e-3
     assert moved[True] <= 2 * solver_cfg["refine_bound_push"]
+
+
+def test_a_failed_warm_ladder_keeps_the_attempt_nearest_feasibility(monkeypatch):
+    # the step, the other line search and the restoration start all fail; the second
+    # ended nearest feasibility, so its point is returned, with every attempt's effort
+    ends = {("filter", False): (0.25, 0.3), ("cg-penalty", False): (0.22, 1e-4),
+            ("filter", True): (0.40, 0.02)}
+
+    def run(tr, stage, x0, solver_cfg, max_iter, lam=None, restoration_start=False,
+            from_solution=False):
+        search = "filter" if restoration_start else solver_cfg["line_search_warm"]
+        cot, violation = ends[(search, restoration_start)]
+        return _result(False, "Maximum_Iterations_Exceeded", cot, 100, violation)
+
+    monkeypatch.setattr(solve, "_run", run)
+    _start_with_multipliers(monkeypatch)
+    config = _warm_config(True, "filter")
+    config["solver"]["warm_retry_restoration"] = True
+    result = solve.solve_warm(SimpleNamespace(speed=2.1), config, seed={"attrs": {"speed": 2.0}})
+    assert not result.success and result.cot == 0.22 and result.violation == 1e-4
+    assert result.iterations == 300 and len(result.stages) == 3
+    assert result.stages[-1][0] == "cot (restoration start)"
