@@ -37,8 +37,8 @@ class SolveResult:
 
     `stages` lists every Ipopt run behind it as (name, status, iterations, seconds,
     CoT of its end point); the solution file keeps it in its provenance. `violation`
-    is the largest constraint violation at x (Ipopt's unscaled inf_pr at its last
-    iterate), inf where x is not a point of this problem's own run.
+    is the largest constraint or bound violation at x (`_violation`), inf where x is
+    not a point of this problem's own run.
     """
 
     success: bool
@@ -130,7 +130,18 @@ def _run(tr, stage, x0, solver_cfg, max_iter, lam=None, restoration_start=False,
                        int(stats["iter_count"]), elapsed, x, np.array(sol["lam_x"]).ravel(),
                        np.array(sol["lam_g"]).ravel(), cot,
                        [(stage, stats["return_status"], int(stats["iter_count"]), elapsed, cot)],
-                       float(stats["iterations"]["inf_pr"][-1]))
+                       _violation(tr, x))
+
+
+def _violation(tr, x):
+    """The largest violation of tr's constraints and bounds at x, in the NLP's units.
+
+    Not Ipopt's inf_pr: on RG2's test-config NLP that was 0.80 times this, in every
+    iterate, for the constraint that set it (the gradient-based scaling's factor).
+    """
+    g = np.array(ca.Function("g", [tr.x], [tr.g])(x)).ravel()
+    return float(max(np.max(tr.lbg - g, initial=0.0), np.max(g - tr.ubg, initial=0.0),
+                     np.max(tr.lbx - x, initial=0.0), np.max(x - tr.ubx, initial=0.0)))
 
 
 def _cot(tr, x):

@@ -7,6 +7,7 @@ import json
 import subprocess
 import sys
 
+import casadi as ca
 import h5py
 import numpy as np
 import pytest
@@ -352,3 +353,25 @@ def test_chain_without_any_success_is_not_attempted(solved, tmp_path):
     with h5py.File(out) as h5:
         assert not h5.attrs["success"] and h5.attrs["iterations"] == 0
         assert h5.attrs["warm_start"] == str(seed)
+
+
+def test_a_stopped_run_reports_its_violation():
+    """The largest constraint violation at a stopped run's point, which a failed
+    solve's choice of point ranks by: the constraints' own, shrinking as the run goes."""
+    from gallop.config import load_config
+    from gallop.gaits import get_gait
+    from gallop.guess import guess_trajectory
+    from gallop.solve import _run
+    from gallop.study import build_problem
+
+    config = load_config(TEST_CONFIG)
+    _, tr = build_problem(config, get_gait("RG2"), 2.0)
+    x0 = tr.pack(guess_trajectory(tr.robot, tr.gait, tr.speed, tr.intervals, config["guess"],
+                                  config["guess"]["stride_periods"][0]))
+    g = ca.Function("g", [tr.x], [tr.g])
+    runs = [_run(tr, "torque", x0, config["solver"], n) for n in (1, 30)]
+    for result in runs:
+        gx = np.array(g(result.x)).ravel()
+        assert not result.success
+        assert result.violation == pytest.approx(max(np.max(tr.lbg - gx), np.max(gx - tr.ubg)))
+    assert 0 < runs[1].violation < runs[0].violation
