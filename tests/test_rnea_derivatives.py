@@ -91,3 +91,19 @@ def test_a_wrong_inertia_is_caught(config):
     ad = ca.Function("ad", [z], [ca.jacobian(residual, z)])
     state = _states(3, 1)[0]
     assert np.abs(np.array(_analytic(heavier)(state)) - np.array(ad(state))).max() > 0.4
+
+
+def test_the_node_jacobian_takes_the_analytic_rows(robot, dynamics):
+    """What the compiled library carries as the node function's Jacobian: AD's
+    signature and sparsity, its residual rows those of residual_jacobian_function."""
+    from gallop.compiled import NODE_OUT, _node_jacobian, _symbolic
+
+    node = _symbolic(dynamics)[0]
+    ad, ours = node.jacobian(), _node_jacobian(robot, node)
+    assert ours.name() == ad.name() and ours.name_in() == ad.name_in()
+    assert ours.sparsity_out(0) == ad.sparsity_out(0)
+    rows = residual_jacobian_function(robot)
+    for z in _states(4, 2):
+        J, J_ad = np.array(ours(z, 0)), np.array(ad(z, 0))
+        assert np.array_equal(J[NODE_OUT["residual"]], np.array(rows(z)))
+        assert np.abs(J - J_ad).max() < 1e-12 * max(1.0, np.abs(J_ad).max())
