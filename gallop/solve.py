@@ -137,7 +137,7 @@ def _violation(tr, x):
     """The largest violation of tr's constraints and bounds at x, in the NLP's units.
 
     Not Ipopt's inf_pr: on RG2's test-config NLP that was 0.80 times this, in every
-    iterate, for the constraint that set it (the gradient-based scaling's factor).
+    iterate, for the constraint that set it (presumably Ipopt's gradient-based scaling).
     """
     g = np.array(ca.Function("g", [tr.x], [tr.g])(x)).ravel()
     return float(max(np.max(tr.lbg - g, initial=0.0), np.max(g - tr.ubg, initial=0.0),
