@@ -2,7 +2,10 @@
 # Merged over config.yaml (snakemake --configfile config/test.yaml, gallop --config).
 gaits: [RG2, TG2]
 speeds: {start: 1.9, stop: 2.1, step: 0.1, seed: 2.0, search_min: 0.1, search_max: 8.0}
-grid: {intervals_single: 3, intervals_other: 2}
+# 4/2, not 3/2: on 3/2 TG2's seed hid 10.1% of its power between the 4 + 1 power
+# points (over verify's 10%) and, with 8 + 1, RG2-FL's converged to CoT 0.43 with a
+# momentum imbalance of 0.82 m g T (docs/measurements.md, 2026-12-17)
+grid: {intervals_single: 4, intervals_other: 2}
 # the coarse grid's form of the CoT (guess.coarse_power_abs): the smooth |p| takes
 # thousands of iterations here (TG2 at 2 m/s stopped at 3000), the slack form 600 or so
 objective: {power_abs: slack, power_points: 4}
@@ -13,6 +16,6 @@ guess: {stride_periods: [0.36], mirror_twin: false}   # one guess: a few minutes
 bounds: {acceleration: 1.0e+4}
 validation: {torso_speed: 2.0, diagram_speed: 2.0}
 verify:
-  # the coarse grid's interpolated CoT is 7% above its quadrature (TG2, RG2 at 2 m/s);
+  # the coarse grid's interpolated CoT is 8 to 9% above its quadrature (TG2, RG2 at 2 m/s);
   # this config exercises the pipeline, the default grid is held to config.yaml's 3%
   cot_interpolated: 0.10

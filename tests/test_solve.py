@@ -318,7 +318,7 @@ def test_failed_twin_is_returned_mirrored(monkeypatch):
 
 @pytest.mark.slow
 def test_grid_continuation_refines_every_guess(tmp_path):
-    """Two guesses on a 2/1 grid, each refined onto config/test.yaml's 3/2 grid."""
+    """Two guesses on a 2/1 grid, each refined onto config/test.yaml's 4/2 grid."""
     import yaml
 
     study = yaml.safe_load((REPO_ROOT / "config" / "test.yaml").read_text())

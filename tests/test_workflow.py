@@ -71,7 +71,7 @@ def test_solves_depend_only_on_their_sections(tmp_path):
                      "speeds: {start: 1.5, stop: 2.5, step: 0.1, seed: 2.0, search_min: 0.1, "
                      "search_max: 8.0}\n")
     grid = tmp_path / "grid.yaml"
-    grid.write_text("grid: {intervals_single: 4, intervals_other: 2}\n")
+    grid.write_text("grid: {intervals_single: 5, intervals_other: 2}\n")
     proc = snakemake("results/config.yaml", "-n", *base, str(other), cwd=tmp_path)
     assert proc.returncode == 0 and _job_count(proc.stdout, "solve_config") == 0, proc.stdout
     proc = snakemake("results/config.yaml", "-n", *base, str(grid), cwd=tmp_path)
