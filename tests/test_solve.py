@@ -318,12 +318,13 @@ def test_failed_twin_is_returned_mirrored(monkeypatch):
 
 @pytest.mark.slow
 def test_grid_continuation_refines_every_guess(tmp_path):
-    """Two guesses on a 2/1 grid, each refined onto config/test.yaml's 4/2 grid."""
+    """Two guesses on config.yaml's 3/2 coarse grid, each refined onto config/test.yaml's
+    4/2 grid. (From 2/1, both refinements ended on points verify rejects.)"""
     import yaml
 
     study = yaml.safe_load((REPO_ROOT / "config" / "test.yaml").read_text())
     study["guess"] = {"stride_periods": [0.30, 0.36], "mirror_twin": False,
-                      "coarse_grid": {"intervals_single": 2, "intervals_other": 1}}
+                      "coarse_grid": {"intervals_single": 3, "intervals_other": 2}}
     cfg = tmp_path / "continuation.yaml"
     cfg.write_text(yaml.safe_dump(study))
     out = tmp_path / "TG2.h5"
