@@ -107,7 +107,7 @@ def residual_jacobian_cost(robot, z, fext_joints):
             compile_library([fun], library)
             jac = ca.external(fun.name(), str(library))
             ins = [z] + [np.zeros((18, nodes))] * (jac.n_in() - 1)  # AD's takes the outputs too
-            mapped_fn, outs = jac.map(nodes), np.zeros((18, nodes))
+            mapped_fn = jac.map(nodes)
             cost[key] = _per_call(lambda: mapped_fn(*ins), n=5) / nodes
     model, data = robot.model, robot.model.createData()
     q, v, a = z[:18, 0], z[18:36, 0], z[36:54, 0]

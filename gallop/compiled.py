@@ -6,6 +6,7 @@ The NLP's nonlinear parts are two small functions evaluated at every node and ev
                                             foot position (12), foot velocity (12)]
     hess(z, mu) mu (54)                 -> Hessian (78, 78) of mu . node(z)
     impact(z) z = [q, v-, v+, Lambda] (66) -> [M (v+ - v-) - J^T Lambda (18), J v+ (12)]
+                                            (gallop.contact.impact_map)
 
 node is generated as C with its Jacobian and reverse derivative, and hess beside it
 (gallop.derivatives assembles the NLP's Hessian from it: 100k instructions against
@@ -31,6 +32,8 @@ from pathlib import Path
 
 import casadi as ca
 import numpy as np
+
+from gallop.contact import impact_map
 
 log = logging.getLogger(__name__)
 
@@ -58,9 +61,8 @@ def _symbolic(dyn):
     hess = ca.Function("gallop_node_hess", [z, mu], [ca.hessian(ca.dot(mu, node(z)), z)[0]])
     w = ca.SX.sym("w", 66)
     q, vm, vp, lam = w[0:18], w[18:36], w[36:54], w[54:66]
-    J = dyn.foot_jacobian(q)
     impact = ca.Function("gallop_impact", [w], [ca.vertcat(
-        ca.mtimes(dyn.mass_matrix(q), vp - vm) - ca.mtimes(J.T, lam), ca.mtimes(J, vp))])
+        *impact_map(dyn.mass_matrix(q), dyn.foot_jacobian(q), vm, vp, lam))])
     return node, hess, impact
 
 

@@ -29,6 +29,7 @@ import pinocchio as pin
 from scipy import sparse
 from scipy.spatial.transform import Rotation
 
+from gallop.contact import friction_pyramid, pyramid_coefficient
 from gallop.robot import FEET
 
 
@@ -166,7 +167,7 @@ class TrackingQP:
         self.robot, self.model = robot, robot.model
         self.data = robot.model.createData()
         self.cfg = sim_cfg
-        self.mu = friction / np.sqrt(2.0)
+        self.pyramid = np.array(friction_pyramid(*np.eye(3), pyramid_coefficient(friction)))  # (4, 3)
         self.S = np.hstack([np.zeros((12, 6)), np.eye(12)])
 
     def __call__(self, q, v, ref):
@@ -212,10 +213,7 @@ class TrackingQP:
         for k in range(len(stance)):
             pyr = np.zeros((5, n))
             i = 30 + 3 * k
-            pyr[0, [i, i + 2]] = [1, -self.mu]
-            pyr[1, [i, i + 2]] = [-1, -self.mu]
-            pyr[2, [i + 1, i + 2]] = [1, -self.mu]
-            pyr[3, [i + 1, i + 2]] = [-1, -self.mu]
+            pyr[:4, i:i + 3] = self.pyramid
             pyr[4, i + 2] = -1
             rows.append(pyr)
             lo.append(np.full(5, -np.inf))

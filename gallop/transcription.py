@@ -35,6 +35,7 @@ import casadi as ca
 import numpy as np
 
 from gallop.compiled import NODE_OUT
+from gallop.contact import friction_pyramid, pyramid_coefficient, pyramid_edges
 from gallop.gaits import touchdown_lags
 from gallop.quadrature import hermite_basis, interval_weights, quadratic_basis, sample_fractions
 from gallop.robot import FEET
@@ -190,10 +191,8 @@ class Transcription:
                     f=self.weight * lay.view(x, f"f{d}"), s=S_SCALE * lay.view(x, f"s{d}"),
                     w=S_SCALE * lay.view(x, f"w{d}"))
 
-    def _edges(self):
-        """(3, 4) edges of the friction pyramid |f_x|, |f_y| <= mu' f_z (unit f_z)."""
-        mu = self.config["bounds"]["friction"] / np.sqrt(2.0)
-        return np.array([[mu, mu, -mu, -mu], [mu, -mu, mu, -mu], [1.0, 1.0, 1.0, 1.0]])
+    def _mu(self):
+        return pyramid_coefficient(self.config["bounds"]["friction"])
 
     def _old_feet(self, e):
         """Feet in stance both before and after touchdown event e."""
@@ -210,14 +209,14 @@ class Transcription:
         x = self.x if x is None else x
         w = self.layout.view(x, f"impulse{e}")
         feet = [self.gait.events[e].foot] + self._old_feet(e)
-        edges = ca.DM(self._edges())
+        edges = ca.DM(pyramid_edges(self._mu()))
         blocks = [ca.mtimes(edges, w[4 * feet.index(f):4 * feet.index(f) + 4]) if f in feet
                   else ca.DM.zeros(3) for f in FEET]
         return self.robot.mass * ca.vertcat(*blocks)
 
     def impulse_weights(self, e, impulse):
         """Edge weights reproducing a (4, 3) impulse (inverse of `impulse`), clipped at 0."""
-        mu = self.config["bounds"]["friction"] / np.sqrt(2.0)
+        mu = self._mu()
         lam = np.asarray(impulse) / self.robot.mass
         out = []
         for f in [self.gait.events[e].foot] + self._old_feet(e):
@@ -233,8 +232,8 @@ class Transcription:
         return ca.vertcat(D["q"], D["v"], D["a"], D["u"], D["f"])
 
     def _node_constraints(self):
-        con, b = self.con, self.config["bounds"]
-        mu = b["friction"] / np.sqrt(2.0)
+        con = self.con
+        mu = self._mu()
         for d, k in enumerate(self.intervals):
             n = 2 * k + 1
             D = self.domain(d)
@@ -259,7 +258,7 @@ class Transcription:
                     cols = n - 1 if foot == lifting else n
                     f = D["f"]
                     fx, fy, fz = f[i, :cols], f[i + 1, :cols], f[i + 2, :cols]
-                    pyramid = ca.vertcat(fx - mu * fz, -fx - mu * fz, fy - mu * fz, -fy - mu * fz)
+                    pyramid = ca.vertcat(*friction_pyramid(fx, fy, fz, mu))
                     con.add(f"friction{d}_{foot}", pyramid / self.weight, -np.inf, 0.0)
             power = D["u"] * D["v"][6:, :]
             between = self._power_between(d) if len(self.fractions) else ca.MX(12, 0)

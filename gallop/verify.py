@@ -13,6 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
+from gallop.contact import pyramid_coefficient
 from gallop.gaits import get_gait
 from gallop.metrics import classify_footfall, classify_sequence, footfall_from_contacts
 from gallop.quadrature import cost_of_transport, interpolated_cot
@@ -228,7 +229,7 @@ def verify_solution(sol, config):
                                          robot.mass * robot.gravity, config["model"]["hip_x"])
     checks.append(_check("momentum balance over each domain (relative to m g T)", imbalance,
                          tols["momentum"], f"worst in domain {domain}"))
-    mu = config["bounds"]["friction"] / np.sqrt(2.0)
+    mu = pyramid_coefficient(config["bounds"]["friction"])
     dv, dq, dlam, lost, lift = _events(robot, sol, kin, mu)
     checks += [_check("impact map and event continuity (m/s)", dv, tols["impact"]),
                _check("periodicity and position continuity", dq, tols["periodicity"]),
