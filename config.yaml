@@ -155,7 +155,10 @@ simulation:                  # MuJoCo validation (gallop/simulate.py)
   strides: 10
   timestep: 5.0e-4           # s, MuJoCo step
   control_period: 1.0e-3     # s, one QP per period
-  contact_solref: [0.02, 1.0]  # MuJoCo contact time constant (s) and damping ratio
+  # MuJoCo contact time constant (s) and damping ratio: stiff, near the optimisation's
+  # rigid contact (at least 2 timesteps); MuJoCo's default 0.02 s, as long as a stance,
+  # let stance feet sink and swing feet drag (TGG at 2 m/s: 7 of 10 strides against 10)
+  contact_solref: [0.002, 1.0]
   kp: 1600.0                 # 1/s^2, PD feedback on the reference accelerations (of 200, 400, 1600: most strides survived)
   kd: 80.0                   # 1/s
   w_base: 10.0               # weight of the base's accelerations against a joint's (1, 3, 10, 30: 10 kept most strides)

@@ -7,8 +7,8 @@ radius and the friction coefficient of the config. MuJoCo's base is a free joint
 study's Euler coordinates and computes everything with pinocchio.
 
 Controller, every control step: the reference (q, v, a, u, f and the stance set) at
-the current time modulo the stride period, from the stored nodes by linear
-interpolation; then one QP (OSQP) over joint-space accelerations, torques and the
+the current time modulo the stride period, from the stored nodes by the
+transcription's interpolants; then one QP (OSQP) over joint-space accelerations, torques and the
 planned stance feet's forces,
 
     min  |qdd - qdd_des|_W^2 + w_c sum_stance |J_i qdd + dJ_i v|^2
@@ -30,6 +30,7 @@ from scipy import sparse
 from scipy.spatial.transform import Rotation
 
 from gallop.contact import friction_pyramid, pyramid_coefficient
+from gallop.quadrature import resample_domain
 from gallop.robot import FEET
 
 
@@ -49,7 +50,7 @@ def _quat_wxyz(rotation):
     return [w, x, y, z]
 
 
-def mjcf(robot, friction, timestep=5e-4, solref=(0.02, 1.0)):
+def mjcf(robot, friction, timestep=5e-4, solref=(0.002, 1.0)):
     """MJCF text of the robot on a flat floor: same bodies, inertias and armature as
     pinocchio.
 
@@ -132,29 +133,36 @@ def to_euler_state(qpos, qvel):
 # -- reference ----------------------------------------------------------------------
 @dataclass
 class Reference:
-    """The stored trajectory as a function of time, repeated stride after stride."""
+    """The stored trajectory as a function of time, repeated stride after stride.
+
+    Between nodes by the transcription's own interpolants (gallop.quadrature.
+    resample_domain: q and v cubic Hermite, a, u and f quadratic through knot, midpoint
+    and knot), so that the reference between nodes is the motion the optimiser costed.
+    """
 
     sol: dict
 
     def __post_init__(self):
-        t = self.sol["t"]
+        t, domain = self.sol["t"], self.sol["domain"]
         self.period = float(t[-1])
         self.distance = float(self.sol["q"][-1, 0] - self.sol["q"][0, 0])
-        self.t = t
+        # each domain's node indices, in the order of the stride (boundary nodes repeat)
+        starts = np.flatnonzero(np.r_[True, domain[1:] != domain[:-1]])
+        self.domains = [np.arange(a, b) for a, b in zip(starts, np.r_[starts[1:], len(t)])]
+        self.ends = np.array([t[idx[-1]] for idx in self.domains])
 
     def at(self, time):
         """Reference q, v, a, u, f (4, 3) and stance flags (4,) at `time` (s)."""
         stride, tau = divmod(time, self.period)
-        # right-continuous in the node list, which repeats boundary nodes of domains
-        i = min(np.searchsorted(self.t, tau, side="right"), len(self.t) - 1)
-        i0 = max(i - 1, 0)
-        span = self.t[i] - self.t[i0]
-        s = 0.0 if span <= 0 else (tau - self.t[i0]) / span
-        out = {k: (1 - s) * self.sol[k][i0] + s * self.sol[k][i] for k in ("q", "v", "a", "u", "f")}
-        out["q"] = out["q"].copy()
-        out["q"][0] += stride * self.distance
-        out["contact"] = self.sol["contact"][i0].astype(bool)
-        return out
+        # right-continuous: at an event the domain after it
+        d = min(int(np.searchsorted(self.ends, tau, side="right")), len(self.domains) - 1)
+        idx, sol = self.domains[d], self.sol
+        q, v, a, (u, f) = resample_domain([tau], sol["t"][idx], sol["q"][idx], sol["v"][idx],
+                                          sol["a"][idx], others=(sol["u"][idx], sol["f"][idx]))
+        q = q[0].copy()
+        q[0] += stride * self.distance
+        return {"q": q, "v": v[0], "a": a[0], "u": u[0], "f": f[0].reshape(4, 3),
+                "contact": sol["contact"][idx[0]].astype(bool)}
 
 
 # -- controller ---------------------------------------------------------------------

@@ -64,3 +64,34 @@ def test_mujoco_model_carries_the_armature(config):
     M_pin = np.triu(M_pin) + np.triu(M_pin, 1).T
     assert np.allclose(M[6:, 6:], M_pin[6:, 6:], atol=1e-12)
     assert np.allclose(m.dof_armature[6:], robot.model.armature[6:])
+
+
+def test_reference_follows_the_transcriptions_interpolants():
+    """Between nodes the reference is the motion the optimiser costed: a cubic q (and
+    quadratic u, f) is reproduced exactly, which linear interpolation of the nodes is
+    not; at an event it is the domain after it; each stride moves x by the distance."""
+    from gallop.simulate import Reference
+
+    c = np.linspace(0.5, 2.0, 18)
+    t = np.r_[np.linspace(0.0, 0.1, 5), np.linspace(0.1, 0.3, 5)]  # two domains of 2 intervals
+    sol = {"t": t, "domain": np.repeat([0, 1], 5),
+           "q": np.outer(t**3, c) + np.r_[0.0, np.zeros(17)], "v": np.outer(3 * t**2, c),
+           "a": np.outer(6 * t, c), "u": np.outer(1 + t**2, np.ones(12)),
+           "f": np.outer(2 - t**2, np.ones(12)).reshape(-1, 4, 3),
+           "contact": np.repeat([[1, 0, 0, 0], [1, 1, 0, 0]], 5, axis=0)}
+    sol["q"][:, 0] += t  # forward motion: distance = q_x(T) - q_x(0)
+    ref = Reference(sol)
+    for tau in (0.013, 0.05, 0.137, 0.29):
+        r = ref.at(tau)
+        np.testing.assert_allclose(r["q"][1:], tau**3 * c[1:], rtol=1e-12)
+        np.testing.assert_allclose(r["v"], 3 * tau**2 * c, rtol=1e-12)
+        np.testing.assert_allclose(r["a"], 6 * tau * c, rtol=1e-12)
+        np.testing.assert_allclose(r["u"], 1 + tau**2, rtol=1e-12)
+        np.testing.assert_allclose(r["f"], np.full((4, 3), 2 - tau**2), rtol=1e-12)
+    # linear interpolation between the nodes at 0.0 and 0.025 misses the cubic at 0.013
+    linear = np.interp(0.013, t[:2], sol["q"][:2, 1])
+    assert abs(linear - 0.013**3 * c[1]) > 1e-7
+    assert ref.at(0.1)["contact"].tolist() == [True, True, False, False]
+    assert ref.at(0.0999)["contact"].tolist() == [True, False, False, False]
+    distance = sol["q"][-1, 0] - sol["q"][0, 0]
+    np.testing.assert_allclose(ref.at(0.3 + 0.05)["q"][0], ref.at(0.05)["q"][0] + distance)
