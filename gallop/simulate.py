@@ -2,7 +2,10 @@
 
 The MuJoCo model is generated from the same pinocchio model the optimisation used
 (bodies, joint placements, inertias, torque limits), with sphere feet of the foot
-radius and the friction coefficient of the config. MuJoCo's base is a free joint
+radius, the friction coefficient of the config and its contact time constant
+(`simulation.contact_solref`: stiff, as near the optimisation's rigid contact as
+MuJoCo's time step allows; at MuJoCo's default 0.02 s the stance feet sink and a
+lifting foot drags). MuJoCo's base is a free joint
 (quaternion, body-frame angular velocity); the controller converts its state to the
 study's Euler coordinates and computes everything with pinocchio.
 
