@@ -5,9 +5,9 @@ The MuJoCo model is generated from the same pinocchio model the optimisation use
 radius, the friction coefficient of the config and its contact time constant
 (`simulation.contact_solref`: stiff, as near the optimisation's rigid contact as
 MuJoCo's time step allows; at MuJoCo's default 0.02 s the stance feet sink and a
-lifting foot drags). MuJoCo's base is a free joint
-(quaternion, body-frame angular velocity); the controller converts its state to the
-study's Euler coordinates and computes everything with pinocchio.
+lifting foot drags). MuJoCo's base is a free joint (quaternion, body-frame angular
+velocity); the controller converts its state to the study's Euler coordinates and
+computes everything with pinocchio.
 
 Controller, every control step: the reference (q, v, a, u, f and the stance set) at
 the current time modulo the stride period, from the stored nodes by the
