@@ -7,7 +7,8 @@ forces against `pyramid_coefficient`).
 The Coulomb cone |f_t| <= friction f_z is replaced by the four-sided pyramid inscribed
 in it, |f_x|, |f_y| <= mu_p f_z with mu_p = friction / sqrt(2): every force inside the
 pyramid is inside the cone, so a solution never uses more friction than the study
-allows (it may use up to 29% less in a diagonal direction).
+allows; along x or y it allows 29% less than the cone (the edges, on the diagonals,
+touch the cone).
 
 Public names: pyramid_coefficient, friction_pyramid, pyramid_edges, impact_map.
 """

@@ -11,8 +11,8 @@ computes everything with pinocchio.
 
 Controller, every control step: the reference (q, v, a, u, f and the stance set) at
 the current time modulo the stride period, from the stored nodes by the
-transcription's interpolants; then one QP (OSQP) over joint-space accelerations, torques and the
-planned stance feet's forces,
+transcription's interpolants; then one QP (OSQP) over joint-space accelerations,
+torques and the planned stance feet's forces,
 
     min  |qdd - qdd_des|_W^2 + w_c sum_stance |J_i qdd + dJ_i v|^2
          + w_f |f - f_ref|^2 / (m g)^2 + w_u |u - u_ref|^2 / tau_max^2

@@ -4,6 +4,7 @@ against pinocchio's impulse dynamics."""
 import casadi as ca
 import numpy as np
 import pinocchio as pin
+from scipy.optimize import nnls
 
 from gallop.contact import friction_pyramid, impact_map, pyramid_coefficient, pyramid_edges
 from gallop.robot import FEET
@@ -32,7 +33,12 @@ def test_pyramid_edges_span_exactly_the_pyramid():
     for weights in rng.uniform(0, 1, (200, 4)):
         f = edges @ weights
         assert np.max(friction_pyramid(*f, mu_p)) <= 1e-12
+    # and every force inside is such a combination (what the impulse variables rely on)
+    for f in rng.uniform([-0.4, -0.4, 0.0], [0.4, 0.4, 1.0], (500, 3)):
+        if np.max(friction_pyramid(*f, mu_p)) <= 0:
+            assert nnls(edges, f)[1] < 1e-12
     outside = np.array([0.5, 0.0, 0.5])  # |f_x| = f_z > mu_p f_z
+    assert nnls(edges, outside)[1] > 1e-3
     assert np.max(friction_pyramid(*outside, mu_p)) > 0
     # the face rows of a symbolic force are the same expressions
     fs = ca.SX.sym("f", 3)
