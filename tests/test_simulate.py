@@ -75,7 +75,7 @@ def test_reference_follows_the_transcriptions_interpolants():
     c = np.linspace(0.5, 2.0, 18)
     t = np.r_[np.linspace(0.0, 0.1, 5), np.linspace(0.1, 0.3, 5)]  # two domains of 2 intervals
     sol = {"t": t, "domain": np.repeat([0, 1], 5),
-           "q": np.outer(t**3, c) + np.r_[0.0, np.zeros(17)], "v": np.outer(3 * t**2, c),
+           "q": np.outer(t**3, c), "v": np.outer(3 * t**2, c),
            "a": np.outer(6 * t, c), "u": np.outer(1 + t**2, np.ones(12)),
            "f": np.outer(2 - t**2, np.ones(12)).reshape(-1, 4, 3),
            "contact": np.repeat([[1, 0, 0, 0], [1, 1, 0, 0]], 5, axis=0)}
