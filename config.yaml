@@ -20,7 +20,8 @@ model:
     com: [0.012731, 0.002186, 0.000515]
     # inertia about the COM in the trunk frame: Ixx, Ixy, Ixz, Iyy, Iyz, Izz (kg m^2)
     inertia: [0.01683993, 8.3902e-05, 0.000597679, 0.056579028, 2.5134e-05, 0.064713601]
-  imu_mass: 0.001            # kg, point mass at the trunk origin
+  imu_mass: 0.001            # kg, the URDF's imu_link at the trunk origin
+  imu_inertia: 1.0e-4        # kg m^2, the imu_link's about each of its axes (URDF)
   hip_x: 0.183               # m, |x| of the hip joints in the trunk frame
   hip_y: 0.047               # m, |y| of the hip joints in the trunk frame
   thigh_offset_y: 0.08505    # m, |y| of the thigh joint from the hip joint

@@ -162,18 +162,18 @@ def bench_gait(config, gid, out, refine):
     from gallop.storage import read_solution
     from gallop.study import solve_to_file
 
-    from gallop.cli import _provenance
+    from gallop.provenance import provenance
 
     gait = get_gait(gid)
     row = _size(config, gid)
     seed = out / gid / "v2.00.h5"
-    solve_to_file(config, gait, 2.0, seed, provenance=_provenance(config))
+    solve_to_file(config, gait, 2.0, seed, provenance=provenance(config))
     row["cold"] = _measure(seed, config)
     for speed in (2.1, 1.9):
         if row["cold"]["status"] != "Solve_Succeeded":
             break
         path = out / gid / f"v{speed:.2f}.h5"
-        solve_to_file(config, gait, speed, path, read_solution(seed), seed, _provenance(config))
+        solve_to_file(config, gait, speed, path, read_solution(seed), seed, provenance(config))
         row[f"warm{speed:.1f}"] = _measure(path, config)
     if refine:
         refine_gait(config, row, out)
@@ -188,7 +188,7 @@ def refine_gait(config, row, out, sweep=None):
     from gallop.storage import read_solution
     from gallop.study import solve_to_file
 
-    from gallop.cli import _provenance
+    from gallop.provenance import provenance
 
     if row["cold"]["status"] != "Solve_Succeeded":
         return row
@@ -196,7 +196,7 @@ def refine_gait(config, row, out, sweep=None):
     seed = (sweep or out) / gid / "v2.00.h5"
     fine_cfg = merge(config, {"grid": {k: 2 * v for k, v in config["grid"].items()}})
     path = out / gid / "v2.00-fine.h5"
-    solve_to_file(fine_cfg, get_gait(gid), 2.0, path, read_solution(seed), seed, _provenance(fine_cfg))
+    solve_to_file(fine_cfg, get_gait(gid), 2.0, path, read_solution(seed), seed, provenance(fine_cfg))
     row["fine"] = _measure(path, fine_cfg)
     row["fine"]["grid"] = fine_cfg["grid"]
     row["cot_change_percent"] = 100 * (row["fine"]["cot"] - row["cold"]["cot"]) / row["cold"]["cot"]

@@ -9,7 +9,9 @@ grid: {intervals_single: 4, intervals_other: 2}
 # the coarse grid's form of the CoT (guess.coarse_power_abs): the smooth |p| takes
 # thousands of iterations here (TG2 at 2 m/s stopped at 3000), the slack form 600 or so
 objective: {power_abs: slack, power_points: 4}
-guess: {stride_periods: [0.36], mirror_twin: false}   # one guess: a few minutes, not six times that
+# one guess: a few minutes, not six times that; from 0.36 s RG2 converged to a point
+# verify rejects once the IMU link's inertia was in the model (docs/measurements.md)
+guess: {stride_periods: [0.42], mirror_twin: false}
 # the default box (3e4) is too loose for so coarse a grid: TG2's 2 m/s seed converged to
 # points that fail verify (momentum balance, CoT between nodes, stance feet), the
 # optimiser spending accelerations the 3/2 grid cannot resolve; 1e4 passed

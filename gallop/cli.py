@@ -18,35 +18,12 @@ for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
 import argparse  # noqa: E402
 import logging  # noqa: E402
 import math  # noqa: E402
-import subprocess  # noqa: E402
 import sys  # noqa: E402
 from pathlib import Path  # noqa: E402
 
 from gallop.errors import GallopError, InputError  # noqa: E402
 
 log = logging.getLogger("gallop")
-
-
-def _provenance(config, extra=None):
-    from importlib import metadata
-
-    from gallop.config import REPO_ROOT, config_hash, solve_sections
-
-    versions = {}
-    for dist in ("casadi", "pin", "numpy", "h5py", "gallop"):
-        try:
-            versions[dist] = metadata.version(dist)
-        except metadata.PackageNotFoundError:
-            versions[dist] = None
-    try:
-        commit = subprocess.run(["git", "-C", str(REPO_ROOT), "rev-parse", "HEAD"],
-                                capture_output=True, text=True, check=True).stdout.strip()
-    except (OSError, subprocess.CalledProcessError):
-        commit = "unknown"
-    prov = dict(versions=versions, git_commit=commit, config_hash=config_hash(config),
-                config=solve_sections(config), mirrored=False)
-    prov.update(extra or {})
-    return prov
 
 
 def _positive_speed(text):
@@ -65,68 +42,17 @@ def _load_config(path):
     return load_config(path)
 
 
-def _last_success(seed, path):
-    """Follow the warm-start records of failed solves back to a converged one.
-
-    A failed solve stores the file it started from, so a chain continues from the
-    nearest success between it and the seed; (None, None) when there is none.
-    """
-    from gallop.storage import read_solution
-
-    seen = set()
-    while not seed["attrs"]["success"]:
-        log.warning("%s did not converge; following its warm start", path)
-        path = seed["attrs"]["warm_start"]
-        if path == "cold" or path in seen or not Path(path).is_file():
-            return None, None
-        seen.add(path)
-        seed = read_solution(path)
-    return seed, path
-
-
 def cmd_solve(args):
-    from gallop.config import merge
     from gallop.gaits import get_gait
-    from gallop.storage import read_solution
+    from gallop.provenance import provenance
+    from gallop.study import solve_point
 
     config = _load_config(args.config)
     gait = get_gait(args.gait)
     lo, hi = config["speeds"]["search_min"], config["speeds"]["search_max"]
     if not lo <= args.speed <= hi:
         raise InputError(f"speed {args.speed} m/s outside the search range [{lo}, {hi}] of the config")
-    seed, seed_path, attempt = None, args.warm_start, True
-    if args.warm_start:
-        seed = read_solution(args.warm_start)
-        if seed["attrs"]["gait"] != gait.id:
-            raise InputError(f"warm-start file {args.warm_start} is gait "
-                             f"{seed['attrs']['gait']}, not {gait.id}")
-        failed = not seed["attrs"]["success"]
-        start = seed
-        seed, seed_path = _last_success(seed, args.warm_start)
-        # past a run of failures (a gait's end of range), a step from ever farther
-        # away is not solved: each such step had cost 1000 + 1000 iterations
-        gap = abs(args.speed - float(seed["attrs"]["speed"])) if seed is not None else 0.0
-        if seed is None:
-            # nothing converged down to the chain's cold seed: no start to continue from,
-            # so the step is recorded as given up from the file it was handed
-            log.warning("no converged solve in the warm-start chain of %s: not attempted",
-                        args.warm_start)
-            seed, seed_path, attempt = start, args.warm_start, False
-        elif failed and gap > config["solver"]["warm_gap_max"] + 1e-9:
-            log.warning("nearest converged speed %.2f m/s is %.2f m/s away (solver.warm_gap_max "
-                        "%.2f): not attempted", seed["attrs"]["speed"], gap,
-                        config["solver"]["warm_gap_max"])
-            attempt = False
-        elif failed and config["solver"]["warm_halvings"]:
-            # the intermediate speeds failed at every half step already, and a half of
-            # this step from the same seed would repeat those runs exactly (deterministic)
-            log.warning("stepping over failed speeds from %.2f m/s: no half steps",
-                        seed["attrs"]["speed"])
-            config = merge(config, {"solver": {"warm_halvings": 0}})
-    from gallop.study import solve_to_file
-
-    result = solve_to_file(config, gait, args.speed, args.out, seed, seed_path,
-                           _provenance(config), attempt)
+    result = solve_point(config, gait, args.speed, args.out, args.warm_start, provenance(config))
     print(f"{gait.id} v={args.speed:.2f} m/s {result.status} CoT={result.cot:.4f} "
           f"iterations={result.iterations} time={result.solve_time_s:.1f}s -> {args.out}")
     return 0 if result.success else 3

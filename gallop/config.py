@@ -1,12 +1,10 @@
 """Loading and checking the study configuration.
 
 Public names: REPO_ROOT, DEFAULT_CONFIG, SCHEMA_PATH, SOLVE_SECTIONS, load_config,
-validate_config, merge, config_hash, speed_grid, solve_sections, write_config.
+validate_config, merge, speed_grid, solve_sections, write_config.
 """
 
 import copy
-import hashlib
-import json
 from pathlib import Path
 
 import yaml
@@ -85,12 +83,6 @@ def load_config(path=None, overrides=()):
     return validate_config(config)
 
 
-def config_hash(config, sections=("model", "bounds", "grid", "objective", "solver")):
-    """Short hash of the config sections that change a solution."""
-    blob = json.dumps({k: config[k] for k in sections if k in config}, sort_keys=True)
-    return hashlib.sha256(blob.encode()).hexdigest()[:16]
-
-
 def speed_grid(speeds):
     """Sweep speeds (m/s) from `speeds` = {start, stop, step}, rounded to 2 decimals."""
     n = int(round((speeds["stop"] - speeds["start"]) / speeds["step"])) + 1
@@ -109,10 +101,15 @@ def solve_sections(config):
     return dict(out, **{k: copy.deepcopy(config[k]) for k in SOLVE_SECTIONS})
 
 
-def write_config(config, path):
-    """Write `config` as YAML, atomically, once it validates merged over the default."""
+def write_config(config, path, only_if_changed=False):
+    """Write `config` as YAML, atomically, once it validates merged over the default;
+    with `only_if_changed`, leave a file of the same content as it is (its mtime too)."""
     from gallop.storage import atomic_path
 
     validate_config(merge(_read_yaml(DEFAULT_CONFIG), config))
+    text = yaml.safe_dump(dict(config), sort_keys=False)
+    path = Path(path)
+    if only_if_changed and path.is_file() and path.read_text() == text:
+        return
     with atomic_path(path) as tmp:
-        Path(tmp).write_text(yaml.safe_dump(dict(config), sort_keys=False))
+        Path(tmp).write_text(text)

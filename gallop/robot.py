@@ -86,11 +86,13 @@ def _euler_base():
     return root
 
 
-def _trunk_inertia(trunk, imu_mass):
+def _trunk_inertia(model_cfg):
+    """The study's trunk plus the URDF's IMU link (fixed at the trunk origin, axes aligned)."""
+    trunk = model_cfg["trunk"]
     ixx, ixy, ixz, iyy, iyz, izz = trunk["inertia"]
     inertia = np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
     body = pin.Inertia(trunk["mass"], np.array(trunk["com"], float), inertia)
-    imu = pin.Inertia(imu_mass, np.zeros(3), np.zeros((3, 3)))
+    imu = pin.Inertia(model_cfg["imu_mass"], np.zeros(3), model_cfg["imu_inertia"] * np.eye(3))
     return body + imu
 
 
@@ -148,7 +150,7 @@ def build_robot(config):
     """
     model_cfg, bounds = config["model"], config["bounds"]
     model = pin.buildModelFromUrdf(urdf_path(model_cfg), _euler_base())
-    model.inertias[1] = _trunk_inertia(model_cfg["trunk"], model_cfg["imu_mass"])
+    model.inertias[1] = _trunk_inertia(model_cfg)
     _set_placements(model, model_cfg)
     model.gravity.linear = np.array([0.0, 0.0, -model_cfg["gravity"]])
     leg_index, frame_ids = {}, {}

@@ -338,9 +338,14 @@ def solve_cold(tr, config, accept=None):
 def warm_start_vector(tr, seed):
     """Decision vector (and multipliers when the grid matches) from a stored solution."""
     solver = seed.get("solver")
-    if solver is not None and solver["x"].shape[0] == tr.layout.size and \
+    if solver is not None and solver["lam_x"].shape[0] == tr.layout.size and \
             solver["lam_g"].shape[0] == tr.lbg.shape[0]:
-        return solver["x"], (solver["lam_x"], solver["lam_g"])
+        if "x" in solver:  # a file of the layout before x was left out
+            x = np.asarray(solver["x"], float)
+        else:  # x is the trajectory packed, but for the entries stored beside it
+            x = tr.pack(seed)
+            x[solver["x_index"]] = solver["x_value"]
+        return x, (np.asarray(solver["lam_x"], float), np.asarray(solver["lam_g"], float))
     # another grid: each domain resampled by the transcription's own interpolants at
     # the new nodes (the durations stay), so the collocation holds to interpolation error
     parts = {k: [] for k in ("q", "v", "a", "u", "f")}

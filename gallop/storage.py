@@ -3,7 +3,10 @@
 Layout: attrs schema, gait, speed, success, solver_status, cot, iterations,
 solve_time_s, warm_start, provenance (+ impact_energy_loss_J, mirrored, intervals);
 datasets t, q, v, a, u, f, contact, domain, footfall; extra datasets durations,
-impulse and the solver's multipliers (group `solver`) for warm starts.
+impulse and, for warm starts, group `solver`: the multipliers lam_x, lam_g in single
+precision and the few entries of the decision vector the trajectory does not give
+back (x_index, x_value; files before this layout hold the whole x instead).
+Datasets are gzip-compressed; files get the mode the umask gives a new file.
 
 Public names: SCHEMA, write_solution, read_solution, atomic_path.
 """
@@ -23,6 +26,8 @@ from gallop.robot import FEET
 SCHEMA = "gallop.solution/1"
 ATTRS = ("gait", "speed", "success", "solver_status", "cot", "iterations", "solve_time_s",
          "warm_start", "provenance")
+MULTIPLIERS = ("lam_x", "lam_g")
+COMPRESSION = dict(compression="gzip", compression_opts=4, shuffle=True)
 ARRAYS = {"t": 1, "q": 2, "v": 2, "a": 2, "u": 2, "f": 3, "contact": 2, "domain": 1, "footfall": 2}
 
 
@@ -37,10 +42,19 @@ def atomic_path(path):
     os.close(fd)
     try:
         yield Path(tmp)
+        # mkstemp's 0600 would hide the file from the rest of a cluster's group
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)
         os.replace(tmp, path)
     finally:
         if os.path.exists(tmp):
             os.unlink(tmp)
+
+
+def _dataset(group, key, value):
+    value = np.asarray(value)
+    group.create_dataset(key, data=value, **(COMPRESSION if value.size else {}))  # HDF5 chunks no empty set
 
 
 def write_solution(path, sol, names, joint_names):
@@ -51,26 +65,30 @@ def write_solution(path, sol, names, joint_names):
     sol : dict
         Arrays t (N,), q, v, a (N, 18), u (N, 12), f (N, 4, 3), contact (N, 4),
         domain (N,), footfall (4, 2), durations (8,), impulse (8, 4, 3), optional
-        lam_x, lam_g; and the attrs of the gallop.solution/1 layout (plus any extra scalar attrs).
+        `solver` (a dict of arrays: lam_x, lam_g, x_index, x_value); and the attrs of the gallop.solution/1 layout (plus any extra scalar attrs).
     names : list of 18 coordinate names; joint_names : list of 12.
     """
-    with atomic_path(path) as tmp, h5py.File(tmp, "w") as h5:
+    # HDF5 1.10's object layout: a third smaller here than the oldest one, its chunk
+    # index and headers being the bulk of a file of many small datasets
+    with atomic_path(path) as tmp, h5py.File(tmp, "w", libver=("v110", "latest")) as h5:
         h5.attrs["schema"] = SCHEMA
         for key, value in sol.get("attrs", {}).items():
             h5.attrs[key] = json.dumps(value) if isinstance(value, (dict, list)) else value
         for key in ("t", "q", "v", "a", "u", "f", "contact", "domain", "footfall",
                     "durations", "impulse"):
-            h5.create_dataset(key, data=np.asarray(sol[key]))
+            _dataset(h5, key, sol[key])
         for key in ("q", "v", "a"):
             h5[key].attrs["names"] = names
         h5["u"].attrs["names"] = joint_names
         for key in ("f", "footfall", "contact"):
             h5[key].attrs["feet"] = list(FEET)
-        if sol.get("lam_x") is not None:
+        if sol.get("solver"):
             grp = h5.create_group("solver")
-            grp.create_dataset("x", data=sol["x"])
-            grp.create_dataset("lam_x", data=sol["lam_x"])
-            grp.create_dataset("lam_g", data=sol["lam_g"])
+            for key, value in sol["solver"].items():
+                value = np.asarray(value)
+                if key in MULTIPLIERS:  # a warm start's: single precision takes the same
+                    value = value.astype(np.float32)  # iterations (docs/measurements.md)
+                _dataset(grp, key, value)
 
 
 def _check(h5, path):

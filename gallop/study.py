@@ -1,9 +1,10 @@
 """One point of the study, end to end: build, solve, check, write the solution file.
 
-Public names: build_problem, solution_record, solve_to_file.
+Public names: build_problem, solution_record, solve_to_file, solve_point.
 """
 
 import logging
+from pathlib import Path
 
 import numpy as np
 
@@ -32,7 +33,11 @@ def solution_record(tr, result, attrs):
     """Solution dict (gallop.solution/1 layout) of a SolveResult on transcription `tr`."""
     traj = tr.unpack(result.x)
     traj["footfall"] = footfall_from_events(tr.gait, traj["durations"])
-    traj.update(x=result.x, lam_x=result.lam_x, lam_g=result.lam_g)
+    x = np.asarray(result.x, float)
+    # the entries of x the trajectory does not give back (the impulses' pyramid edge
+    # weights, 4 per foot for 3 components): a warm start then resumes at x itself
+    off = np.flatnonzero(np.abs(tr.pack(traj) - x) > 1e-12 * np.maximum(1.0, np.abs(x)))
+    traj["solver"] = dict(lam_x=result.lam_x, lam_g=result.lam_g, x_index=off, x_value=x[off])
     traj["attrs"] = dict(attrs, gait=tr.gait.id, speed=float(tr.speed), success=bool(result.success),
                          solver_status=result.status, cot=float(result.cot),
                          iterations=int(result.iterations), solve_time_s=float(result.solve_time_s),
@@ -79,3 +84,63 @@ def solve_to_file(config, gait, speed, out, seed=None, seed_path=None, provenanc
     record["attrs"]["impact_energy_loss_J"] = float(derived["impact_energy_loss_J"])
     write_solution(out, record, coordinate_names(robot.model), robot.joint_names)
     return result
+
+
+def _last_success(seed, path):
+    """Follow the warm-start records of failed solves back to a converged one.
+
+    A failed solve stores the file it started from, so a chain continues from the
+    nearest success between it and the seed; (None, None) when there is none.
+    """
+    from gallop.storage import read_solution
+
+    seen = set()
+    while not seed["attrs"]["success"]:
+        log.warning("%s did not converge; following its warm start", path)
+        path = seed["attrs"]["warm_start"]
+        if path == "cold" or path in seen or not Path(path).is_file():
+            return None, None
+        seen.add(path)
+        seed = read_solution(path)
+    return seed, path
+
+
+def solve_point(config, gait, speed, out, warm_start=None, provenance=None):
+    """One point of a continuation chain: cold without `warm_start` (a solution file),
+    else warm from it or, when it failed, from the nearest success it leads back to.
+
+    Past a run of failures (a gait's end of range) a step from farther away than
+    `solver.warm_gap_max` is not attempted (each such step had cost 1000 + 1000
+    iterations), and a step over failed speeds gets no half steps: the intermediate
+    speeds failed at every half already, and the same halves from the same seed would
+    repeat those runs exactly. Returns the SolveResult; `out` is written either way.
+    """
+    from gallop.config import merge
+    from gallop.errors import InputError
+    from gallop.storage import read_solution
+
+    if warm_start is None:
+        return solve_to_file(config, gait, speed, out, None, None, provenance)
+    start = read_solution(warm_start)
+    if start["attrs"]["gait"] != gait.id:
+        raise InputError(f"warm-start file {warm_start} is gait {start['attrs']['gait']}, not {gait.id}")
+    failed = not start["attrs"]["success"]
+    seed, seed_path = _last_success(start, warm_start)
+    attempt = True
+    if seed is None:
+        # nothing converged down to the chain's cold seed: no start to continue from,
+        # so the step is recorded as given up from the file it was handed
+        log.warning("no converged solve in the warm-start chain of %s: not attempted", warm_start)
+        seed, seed_path, attempt = start, warm_start, False
+    elif failed:
+        gap = abs(speed - float(seed["attrs"]["speed"]))
+        if gap > config["solver"]["warm_gap_max"] + 1e-9:
+            log.warning("nearest converged speed %.2f m/s is %.2f m/s away (solver.warm_gap_max "
+                        "%.2f): not attempted", seed["attrs"]["speed"], gap,
+                        config["solver"]["warm_gap_max"])
+            attempt = False
+        elif config["solver"]["warm_halvings"]:
+            log.warning("stepping over failed speeds from %.2f m/s: no half steps",
+                        seed["attrs"]["speed"])
+            config = merge(config, {"solver": {"warm_halvings": 0}})
+    return solve_to_file(config, gait, speed, out, seed, seed_path, provenance, attempt)

@@ -255,9 +255,9 @@ def test_verify_file_from_before_a_new_key(solved, tmp_path):
 
 def test_mirrored_twin_start_verifies_as_the_gait():
     """guess.mirror_twin's start: RG2-FL solved cold, mirrored onto RG2 and re-solved
-    there. The mirror is nearly a solution already (the A1 is nearly symmetric:
-    83 iterations measured, against 646 for the twin's cold solve), and the result is
-    classified as RG2 and passes every check."""
+    there. The A1 is nearly symmetric, so the re-solve stays in the twin's basin (its
+    CoT within 5% of the twin's), is classified as RG2 and passes every check. (How
+    few iterations the mirror needs is a measurement: benchmarks, docs/measurements.md.)"""
     from gallop.config import load_config
     from gallop.gaits import get_gait
     from gallop.solve import _mirrored_twin
@@ -269,8 +269,9 @@ def test_mirrored_twin_start_verifies_as_the_gait():
     result = _mirrored_twin(tr, config)
     assert result.success, result.stages
     assert result.stages[0][0].startswith("RG2-FL torque")
-    name, _, iterations, *_ = result.stages[-1]
-    assert name == "mirrored RG2-FL" and iterations < 300
+    twin_cot = [stage[-1] for stage in result.stages if stage[0] == "RG2-FL cot"][-1]
+    assert result.stages[-1][0] == "mirrored RG2-FL"
+    assert result.cot == pytest.approx(twin_cot, rel=0.05)
     checks, _ = verify_solution(solution_record(tr, result, {"provenance": {}, "warm_start": "cold"}),
                                 config)
     assert all(c.ok for c in checks), [c.name for c in checks if not c.ok]

@@ -101,3 +101,45 @@ def test_solve_foreign_warm_start_and_bad_config(tmp_path):
     proc = _cli("solve", "--gait", "TG2", "--speed", "2", "--config", str(bad), "--out", str(out))
     assert proc.returncode == 2 and "config key" in proc.stderr
     assert not out.exists()
+
+
+def test_files_get_the_umask_mode(tmp_path):
+    """Not mkstemp's 0600: on a cluster's shared file system the group reads them."""
+    import os
+
+    old = os.umask(0o022)
+    try:
+        path = tmp_path / "s.h5"
+        write_solution(path, _record(), [f"c{i}" for i in range(18)], [f"j{i}" for i in range(12)])
+        assert path.stat().st_mode & 0o777 == 0o644
+    finally:
+        os.umask(old)
+
+
+def test_slim_file_gives_back_the_decision_vector(tmp_path):
+    """The file keeps the trajectory, single-precision multipliers and the few entries of
+    x the trajectory does not determine: the warm start resumes at x itself."""
+    from gallop.config import REPO_ROOT, load_config
+    from gallop.gaits import get_gait
+    from gallop.guess import guess_trajectory
+    from gallop.robot import coordinate_names
+    from gallop.solve import SolveResult, warm_start_vector
+    from gallop.study import build_problem, solution_record
+
+    config = load_config(REPO_ROOT / "config" / "test.yaml")
+    robot, tr = build_problem(config, get_gait("TG2"), 2.0)
+    rng = np.random.default_rng(1)
+    x = tr.pack(guess_trajectory(robot, tr.gait, 2.0, tr.intervals, config["guess"], 0.36))
+    x = x + 1e-3 * rng.normal(size=x.size)  # off the packed form: slacks, edge weights
+    lam_x, lam_g = rng.normal(size=x.size) * 1e4, rng.normal(size=tr.lbg.size) * 1e4
+    result = SolveResult(True, "Solve_Succeeded", 1, 1.0, x, lam_x, lam_g, 0.3)
+    record = solution_record(tr, result, {"warm_start": "cold", "provenance": {}})
+    path = tmp_path / "TG2.h5"
+    write_solution(path, record, coordinate_names(robot.model), robot.joint_names)
+    stored = read_solution(path)
+    assert "x" not in stored["solver"] and stored["solver"]["lam_g"].dtype == np.float32
+    assert 0 < stored["solver"]["x_index"].size < x.size / 2
+    x_back, (lam_x_back, lam_g_back) = warm_start_vector(tr, stored)
+    np.testing.assert_allclose(x_back, x, rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(lam_g_back, lam_g, rtol=1e-7)
+    np.testing.assert_allclose(lam_x_back, lam_x, rtol=1e-7)

@@ -3,6 +3,10 @@ executor: slurm
 jobs: 100                 # solve jobs queued at once (chains limit real parallelism)
 retries: 1                # resubmit a job once (node failure, preemption)
 rerun-incomplete: true
+# a stored point is re-solved when its provenance is not today's (workflow/rules/common.smk,
+# stale_flag), not because a rule's code or params moved: those triggers would re-solve
+# every stored point after an edit of the solve rule
+rerun-triggers: mtime
 keep-going: true
 latency-wait: 60          # shared file systems can be slow to show new files
 printshellcmds: true

@@ -1,13 +1,23 @@
-# Config validation, the sweep grid and the continuation input function.
+# Config validation, the sweep grid, the continuation input function and which stored
+# points are valid.
 import math
 from pathlib import Path
 
 from snakemake.utils import validate
 
-from gallop.config import solve_sections, speed_grid, validate_config
+from gallop.config import solve_sections, speed_grid, validate_config, write_config
+from gallop.provenance import stale_marker, stored_point_state
 
 validate(config, "../schemas/config.schema.yaml")
 validate_config(config)  # cross-key rules (seed inside the sweep, ordered bounds)
+
+# The run's config, written here when its content changes rather than by a rule: a
+# fresh clone's modification times say nothing, so the jobs take these files as
+# ancient() and a stored point is judged by its provenance (stored_point_state).
+SOLVE_CONFIG = "results/config.yaml"  # the sections `gallop solve` reads
+RESOLVED_CONFIG = "results/config-full.yaml"  # all of it, for the simulation and figures
+write_config(solve_sections(config), SOLVE_CONFIG, only_if_changed=True)
+write_config(config, RESOLVED_CONFIG, only_if_changed=True)
 
 SPEEDS = [f"{s:.2f}" for s in speed_grid(config["speeds"])]
 SEED = f"{config['speeds']['seed']:.2f}"
@@ -23,16 +33,41 @@ def solution_path(gait, speed):
     return f"results/solutions/{gait}/v{speed}.h5"
 
 
-def previous_speed_solution(wildcards):
-    """The neighbour toward the seed speed: the continuation chain's previous link.
+def point_state(wildcards):
+    return stored_point_state(solution_path(wildcards.gait, wildcards.speed), config)
 
-    The seed has none (solved cold). A failed neighbour still serves: `gallop solve`
-    follows its `warm_start` record back to the nearest successful solution.
+
+def stale_flag(wildcards):
+    """{'stale': marker file} when the stored point is from another solver version or
+    solve config, else {}. The marker, a file saying why, is written newer than the
+    stored solution, so the solve reruns; the solve removes it."""
+    marker = stale_marker(solution_path(wildcards.gait, wildcards.speed),
+                          f"results/stale/{wildcards.gait}/v{wildcards.speed}.txt", config)
+    return {} if marker is None else {"stale": str(marker)}
+
+
+def stored_solution(wildcards):
+    """The point's solution file as an input: ancient() while valid, so that a fresh
+    clone's modification times rerun nothing; a plain input when it is to be solved, so
+    that its verify and simulation follow the new file."""
+    path = solution_path(wildcards.gait, wildcards.speed)
+    return ancient(path) if point_state(wildcards) == "valid" else path
+
+
+def solve_inputs(wildcards):
+    """The neighbour toward the seed speed (the continuation chain's previous link, none
+    for the seed, solved cold), the solve config, and the stale flag if any.
+
+    A failed neighbour still serves: `gallop solve` follows its `warm_start` record back
+    to the nearest successful solution. Both files are ancient(): a stored point is
+    re-solved for its provenance (stale_flag), not for its neighbour's or the config
+    file's modification time, nor when its neighbour is re-solved.
     """
+    inputs = dict(stale_flag(wildcards), config=ancient(SOLVE_CONFIG))
     i, seed = SPEEDS.index(wildcards.speed), SPEEDS.index(SEED)
-    if i == seed:
-        return {}
-    return {"warm": solution_path(wildcards.gait, SPEEDS[i - 1 if i > seed else i + 1])}
+    if i != seed:
+        inputs["warm"] = ancient(solution_path(wildcards.gait, SPEEDS[i - 1 if i > seed else i + 1]))
+    return inputs
 
 
 def solve_runtime(wildcards):
@@ -56,33 +91,3 @@ def all_solutions():
 
 def all_benchmarks():
     return [f"results/benchmarks/solve/{g}/v{s}.tsv" for g in GAITS for s in SPEEDS]
-
-
-rule resolved_config:
-    """The merged configuration of this run, read by the simulation and figures."""
-    output:
-        "results/config-full.yaml",
-    params:
-        config=config,
-    log:
-        "logs/resolved_config.log",
-    run:
-        from gallop.config import write_config
-
-        write_config(params.config, output[0])
-
-
-rule solve_config:
-    """The sections of the merged configuration a solution depends on, read by the
-    solves: an edit elsewhere (simulation, figure speeds, the sweep's range) re-solves
-    nothing (gallop.config.solve_sections)."""
-    output:
-        "results/config.yaml",
-    params:
-        config=solve_sections(config),
-    log:
-        "logs/solve_config.log",
-    run:
-        from gallop.config import write_config
-
-        write_config(params.config, output[0])

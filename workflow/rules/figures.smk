@@ -6,7 +6,7 @@ rule figures:
     input:
         table=rules.aggregate.output.cot,
         solutions=all_solutions(),
-        config=rules.resolved_config.output,
+        config=RESOLVED_CONFIG,
     output:
         **{
             name: report(f"results/figures/{name}.png", caption=f"../report/{name}.rst",

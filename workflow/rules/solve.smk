@@ -3,12 +3,12 @@
 
 rule solve:
     input:
-        unpack(previous_speed_solution),
-        config=rules.solve_config.output,
+        unpack(solve_inputs),
     output:
         solution="results/solutions/{gait}/v{speed}.h5",
     params:
         warm=lambda wildcards, input: f"--warm-start {input.warm}" if "warm" in input.keys() else "",
+        done=lambda wildcards, input: f" && rm -f {input.stale}" if "stale" in input.keys() else "",
     log:
         "logs/solve/{gait}/v{speed}.log",
     benchmark:
@@ -22,12 +22,12 @@ rule solve:
         # exit 3 = did not converge: the file records it and the chain goes on
         "gallop --log-level INFO solve --gait {wildcards.gait} --speed {wildcards.speed} "
         "--config {input.config} {params.warm} --out {output.solution} > {log} 2>&1 "
-        "|| test $? -eq 3"
+        "|| test $? -eq 3{params.done}"
 
 
 rule verify:
     input:
-        solution=rules.solve.output.solution,
+        solution=stored_solution,
     output:
         report="results/verify/{gait}/v{speed}.txt",
     log:

@@ -8,8 +8,8 @@ def all_validations():
 
 rule simulate:
     input:
-        solution="results/solutions/{gait}/v{speed}.h5",
-        config=rules.resolved_config.output,
+        solution=stored_solution,
+        config=ancient(RESOLVED_CONFIG),
     output:
         report="results/validation/{gait}/v{speed}.json",
     log:

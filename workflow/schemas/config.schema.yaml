@@ -42,7 +42,7 @@ properties:
   model:
     type: object
     additionalProperties: false
-    required: [urdf_package, urdf_path, trunk, imu_mass, hip_x, hip_y, thigh_offset_y,
+    required: [urdf_package, urdf_path, trunk, imu_mass, imu_inertia, hip_x, hip_y, thigh_offset_y,
                torque_limit, speed_limit, foot_frames, foot_radius, gravity]
     properties:
       urdf_package: {type: string, description: "Python distribution that ships the URDF"}
@@ -57,6 +57,7 @@ properties:
           inertia: {type: array, items: {type: number}, minItems: 6, maxItems: 6,
                     description: "Ixx Ixy Ixz Iyy Iyz Izz about the COM, kg m^2"}
       imu_mass: {type: number, minimum: 0, description: "kg, at the trunk origin"}
+      imu_inertia: {type: number, minimum: 0, description: "kg m^2, about each axis of the IMU link (at the trunk origin)"}
       hip_x: {$ref: "#/definitions/pos", description: "m"}
       hip_y: {$ref: "#/definitions/pos", description: "m"}
       thigh_offset_y: {$ref: "#/definitions/pos", description: "m"}
