@@ -2,6 +2,7 @@
 # Units: SI (m, s, kg, N, N m, rad/s); angles in degrees where the key says _deg.
 # Validated against workflow/schemas/config.schema.yaml; unknown keys are errors.
 
+results_dir: results       # the workflow's outputs: the study's, committed
 gaits: [TG0, RG0, TGG, RGG, TGE, RGE, TG2, RG2]
 
 speeds:
@@ -27,10 +28,7 @@ model:
   thigh_offset_y: 0.08505    # m, |y| of the thigh joint from the hip joint
   torque_limit: {hip: 20.0, thigh: 55.0, calf: 55.0}          # N m
   speed_limit: {hip: 52.4, thigh: 28.6, calf: 28.6}           # rad/s
-  # kg m^2, rotor inertia reflected through the gearbox, added to each joint's diagonal
-  # of the mass matrix (pinocchio's model.armature). SPEC 1's model is rigid: 0. MuJoCo
-  # Menagerie's A1 uses 0.01; measured in docs/measurements.md (armature)
-  armature: {hip: 0.0, thigh: 0.0, calf: 0.0}
+  armature: {hip: 0.0, thigh: 0.0, calf: 0.0}   # kg m^2, reflected rotor inertia per joint (SPEC 1: rigid)
   foot_frames: {FR: FR_foot, FL: FL_foot, RR: RR_foot, RL: RL_foot}
   foot_radius: 0.02          # m, the stance foot point is this high above the ground
   gravity: 9.81              # m/s^2
@@ -44,12 +42,7 @@ bounds:
   calf_deg: [-120.0, -52.5]
   base_speed: 15.0           # m/s and rad/s, |rates| of the base coordinates
   acceleration: 30000.0      # m/s^2 and rad/s^2, |a| of every coordinate: a box for the solver, not a
-                             # robot limit (SPEC 3 has none; torques limit accelerations). 600 bound
-                             # 90 joint entries of RGG's 2 m/s seed and 431 of TGG's 4.2 m/s point;
-                             # lifted to 1e4, the 8 seeds' CoT fell by 4 to 18% (RGG 0.2070 -> 0.1952),
-                             # their calves reaching 5,000 to 8,400 at single nodes next to the events;
-                             # 1e4 bound RGE's steps to 2.1 and 1.9 m/s, which want 10,300 and 11,100
-                             # (docs/measurements.md, acceleration box 3e4)
+                             # robot limit (SPEC 3 has none); 600 and 1e4 bound optima (measurements)
   domain_duration: [0.03, 1.0]   # s
   friction: 0.6              # Coulomb coefficient; the pyramid uses friction / sqrt(2)
   clearance_stance: 0.02     # m, swing foot above the ground at mid-domain in stance domains
@@ -70,62 +63,37 @@ objective:
   power_smoothing: 1.0e-2         # W^2, the smooth form's eps: |p| + at most 0.1 W per joint and sample
 
 guess:
-  # s, cold solves try each and keep the best verified solution (TGE at 2 m/s from 0.36 s
-  # alone once converged to CoT 0.94 and failed verify on foot slip; 0.30 s gave 0.245;
-  # TG0's lowest coarse CoT refined to 0.286, its highest to 0.224)
-  stride_periods: [0.30, 0.36, 0.42]
+  stride_periods: [0.30, 0.36, 0.42]   # s, a cold solve from each; the best verified one is kept
   base_height: 0.28          # m
   swing_height: 0.06         # m, peak lift of a swing foot above its stance height
   single_fraction: 0.16      # share of the stride per single-stance domain (the rest split evenly)
   coarse_grid: {intervals_single: 3, intervals_other: 2}   # cold solves start here, then refine
   coarse_power_abs: slack    # objective.power_abs on the coarse grid
-  # also start from the twin gait's cold solve (FR-first <-> FL-first), mirrored: twice the
-  # cold time; at 2 m/s TG0 gave 0.2110 from its own guesses, 0.1931 from TG0-FL's mirror
-  mirror_twin: true
+  mirror_twin: true          # also from the twin gait's (FR- <-> FL-first) cold solve, mirrored: twice the time
 
 solver:
   tol: 1.0e-4               # Ipopt's scaled KKT error (objective scaled by objective_scale)
   constr_viol_tol: 1.0e-7    # largest constraint residual (rad, m, m/s, N, N m), below verify's tolerances
-  max_iter: 3000
-  max_iter_warm: 1000
+  max_iter: 3000             # Ipopt iterations of a cold solve's stage
+  max_iter_warm: 1000        # ... of one warm step
   max_iter_coarse: 600       # CoT stage on guess.coarse_grid, only a start for the fine grid
-  warm_retry_line_search: true  # a failed warm step (or one that fails verify) is retried once with the
-                             # other line search (filter <-> cg-penalty) before its halves: each converges
-                             # steps the other stops at 1000 on (RG2 2.0 -> 2.1: filter 622 after the
-                             # penalty's 1000; RG0 2.0 -> 2.1 under box 600: penalty 221 after the filter's)
-  warm_halvings: 2           # a failed warm step is retried as two half steps of speed, a failed half
-                             # as two quarters: of 6 failed steps of RGG and TGG (0.1 m/s), halves
-                             # converged 5 (RGG 1.1 -> 1.0: 204 + 242 iterations after the failed 1000),
-                             # quarters the sixth (RGG 3.05 -> 3.075 -> 3.1: 223 + 202)
-  warm_torque_restart: true  # then from the squared-torque stage at the target speed, started at the
-                             # neighbour's point, and the CoT stage from there: TGG 4.0 -> 4.1 m/s
-                             # failed in halves and quarters, converged so (170 + 624 iterations)
-                             # at CoT 0.376, below the chain's 0.416 at 4.0 m/s
-  warm_retry_restoration: false  # then once from Ipopt's restoration phase: with the penalty line
-                                 # search none of three such retries converged (1000 iterations each)
-  warm_gap_max: 0.35         # m/s: a chain's step after a failure is not attempted (recorded as
-                             # Not_Attempted) when its nearest converged speed is farther than this
-  warm_bound_push: 1.0e-6    # Ipopt warm_start_*_bound_push of a warm step: against 1e-8, 20 steps of
-                             # TG2 and RG2 on the test grid (slack |p|) took a median 88 iterations, not
-                             # 184 (1e-5: 89, 1e-7: 130); RGE's steps on the default grid (smooth |p|): unchanged
-  refine_bound_push: 1.0e-6  # Ipopt bound_push, bound_frac and their slack_ forms from a converged
-                             # point of another grid (a cold solve's refinement, a resampled seed);
-                             # Ipopt's default 1e-2 undid much of RGE's 3/2 point: 750 iterations
-                             # onto 10/5 against 435
-  max_iter_regrid: 8000      # Ipopt max_iter from a converged solution resampled onto another grid (the
-                             # mesh check; no multipliers carried over): TGE's refinement onto 20/10
-                             # crept along a valley for 3,000 iterations (CoT -1.3%), converged in 3,662
-  linear_solver: mumps
+  # the ladder of a failed warm step (or one verify rejects), in this order:
+  warm_retry_line_search: true   # once more with the other line search (filter <-> cg-penalty)
+  warm_halvings: 2           # then as two half steps of speed, a failed half as two quarters
+  warm_torque_restart: true  # then the squared-torque stage at the target speed from the neighbour, then CoT
+  warm_retry_restoration: false  # then once from Ipopt's restoration phase (never converged when tried)
+  warm_gap_max: 0.35         # m/s: a step farther than this from the nearest converged speed is not solved
+  warm_bound_push: 1.0e-6    # Ipopt warm_start_*_bound_push of a warm step (1e-8 took twice the iterations)
+  refine_bound_push: 1.0e-6  # Ipopt bound_push, bound_frac (and slack_) from another grid's optimum
+  max_iter_regrid: 8000      # Ipopt iterations from a solution resampled onto another grid (mesh check)
+  linear_solver: mumps       # Ipopt's linear solver (the only one on PyPI that worked here)
   objective_scale: 100.0     # Ipopt obj_scaling_factor
   mu_strategy: adaptive      # Ipopt barrier update (adaptive: fewer iterations here)
-  line_search_cold: filter        # Ipopt line_search_method from a guess
-  line_search_warm: filter   # from a neighbour's solution: under box 3e4 the penalty stopped at 1000 on 4
-                             # of 7 steps at 2.1 and 1.9 m/s, which the filter converged in 400 to 604
-                             # iterations; TGE 2.1 312 against 861, RGE 2.1 957 against 893
-                             # (docs/measurements.md; under box 600 the penalty took half the filter's)
-  print_level: 0
-  compile: true              # compile the NLP's functions with gcc (cached on disk)
-  cache_dir: .gallop-cache
+  line_search_cold: filter   # Ipopt line_search_method from a guess
+  line_search_warm: filter   # ... from a neighbour's solution
+  print_level: 0             # Ipopt's output (0: none; the solve logs its stages)
+  compile: true              # compile the NLP's functions with gcc (cached on disk; false: slower, same numbers)
+  cache_dir: .gallop-cache   # where, relative to the repository
 
 verify:
   dynamics_residual: 1.0e-3  # N, N m at every stored node
@@ -136,16 +104,12 @@ verify:
   impact: 1.0e-4             # m/s, post-impact velocity against the impact map
   force: 1.0e-4              # N, unilateral and friction violation
   limits: 1.0e-4             # relative violation of torque, speed and joint limits
-  periodicity: 1.0e-5
+  periodicity: 1.0e-5        # rad, m, m/s: coordinates and rates across the stride's closing event
   cot_agreement: 0.02        # relative, quadrature vs stored CoT
   cot_interpolated: 0.03     # relative, CoT of the interpolated trajectory (64 samples per interval) vs stored
-  momentum: 1.0e-2           # relative to m g T: centroidal momentum change over a domain vs the
-                             # Simpson impulse of gravity and contact forces (converged points of
-                             # RGG, TGG from 0.5 to 4.2 m/s, 89 files: up to 2.1e-3, in the flights;
-                             # a 1 s flight on 5 intervals, TGG at 5 m/s: 0.85)
-  solver_box: 0.99           # largest fraction of bounds.acceleration and bounds.base_speed a solution
-                             # may reach: boxes for the solver, not robot limits (the 8 seeds of
-                             # 2026-12-16 with 1e4: up to 0.84, RGE)
+  momentum: 1.0e-2           # relative to m g T: centroidal momentum change over a domain vs the impulse
+                             # of gravity and contact forces (sees dynamics that fail between nodes)
+  solver_box: 0.99           # largest fraction of bounds.acceleration and base_speed a solution may reach
 
 validation:
   torso_speed: 5.0           # m/s, speed of the torso-motion figure
@@ -153,16 +117,13 @@ validation:
 
 simulation:                  # MuJoCo validation (gallop/simulate.py)
   speeds: [2.0]              # m/s, the optimised gaits simulated (each gait of `gaits`)
-  strides: 10
+  strides: 10                # strides run from the optimised orbit
   timestep: 5.0e-4           # s, MuJoCo step
   control_period: 1.0e-3     # s, one QP per period
-  # MuJoCo contact time constant (s) and damping ratio: stiff, near the optimisation's
-  # rigid contact (at least 2 timesteps); MuJoCo's default 0.02 s, as long as a stance,
-  # let stance feet sink and swing feet drag (TGG at 2 m/s: 7 of 10 strides against 10)
-  contact_solref: [0.002, 1.0]
-  kp: 1600.0                 # 1/s^2, PD feedback on the reference accelerations (of 200, 400, 1600: most strides survived)
+  contact_solref: [0.002, 1.0]   # s, -: MuJoCo contact time constant and damping ratio, stiff (default 0.02 s sinks)
+  kp: 1600.0                 # 1/s^2, PD feedback on the reference accelerations
   kd: 80.0                   # 1/s
-  w_base: 10.0               # weight of the base's accelerations against a joint's (1, 3, 10, 30: 10 kept most strides)
+  w_base: 10.0               # weight of the base's accelerations against a joint's
   w_contact: 100.0           # weight of the stance feet's acceleration
   w_force: 10.0              # weight of the force tracking, forces in m g units
   w_torque: 1.0              # weight of the torque tracking, torques in torque-limit units

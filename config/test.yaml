@@ -1,5 +1,6 @@
 # Small study for CI and quick checks: 2 gaits, 3 speeds around the seed, coarse grid.
 # Merged over config.yaml (snakemake --configfile config/test.yaml, gallop --config).
+results_dir: results-test   # not the study's results/, which a clone carries
 gaits: [RG2, TG2]
 speeds: {start: 1.9, stop: 2.1, step: 0.1, seed: 2.0, search_min: 0.1, search_max: 8.0}
 # 4/2, not 3/2: on 3/2 TG2's seed hid 10.1% of its power between the 4 + 1 power

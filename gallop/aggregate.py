@@ -1,6 +1,7 @@
 """Tables of the sweep from the solution and benchmark files.
 
-Public names: COT_COLUMNS, solution_row, cot_table, write_tables.
+Public names: COT_COLUMNS, CHAIN_COLUMNS, solution_row, cot_table, limits_table,
+feasible_ranges, torso_table, write_tables.
 """
 
 import json
@@ -18,7 +19,7 @@ log = logging.getLogger(__name__)
 
 COT_COLUMNS = ["gait", "style", "flights", "lead", "speed", "success", "solver_status", "cot",
                "stride_period", "duty_factor", "d_f", "d_h", "d_p", "iterations",
-               "solve_time_s", "warm_start"]
+               "solve_time_s", "warm_start", "solver_version"]
 
 
 def solution_row(sol):
@@ -31,7 +32,8 @@ def solution_row(sol):
                 solver_status=attrs["solver_status"], cot=float(attrs["cot"]),
                 stride_period=float(sol["t"][-1] - sol["t"][0]), duty_factor=m["duty_factor"],
                 d_f=m["d_f"], d_h=m["d_h"], d_p=m["d_p"], iterations=int(attrs["iterations"]),
-                solve_time_s=float(attrs["solve_time_s"]), warm_start=attrs["warm_start"])
+                solve_time_s=float(attrs["solve_time_s"]), warm_start=attrs["warm_start"],
+                solver_version=(attrs.get("provenance") or {}).get("solver_version"))
 
 
 def cot_table(paths):
@@ -40,28 +42,116 @@ def cot_table(paths):
     return table.sort_values(["gait", "speed"]).reset_index(drop=True)
 
 
-def feasible_ranges(table, verified=None):
-    """Per gait: converged points, slowest and fastest converged speed (m/s).
+def limits_table(paths, table):
+    """One row per converged point: the reach of every limit family (gallop.limits),
+    under the config of the file's own provenance."""
+    from gallop.config import load_config, merge
+    from gallop.limits import limit_reach
+    from gallop.provenance import solve_config_hash
+    from gallop.robot import build_robot
 
-    With `verified` (a verify_table), also the points that converged *and* pass every
-    check, and their speed range: a converged point can still fail a check (a
-    recorded failure, e.g. the gait class).
+    ok = set(zip(table.gait[table.success], table.speed[table.success]))
+    base, robots, rows = load_config(), {}, []
+    for p in paths:
+        sol = read_solution(p)
+        key = (sol["attrs"]["gait"], round(float(sol["attrs"]["speed"]), 2))
+        if key not in ok:
+            continue
+        config = merge(base, sol["attrs"]["provenance"].get("config", {}))
+        digest = solve_config_hash(config)
+        if digest not in robots:
+            robots[digest] = build_robot(config)
+        rows.append(dict(gait=key[0], speed=key[1], **limit_reach(sol, config, robots[digest])))
+    return pd.DataFrame(rows).sort_values(["gait", "speed"]).reset_index(drop=True) if rows else \
+        pd.DataFrame(columns=["gait", "speed"])
+
+
+def torso_table(paths, table):
+    """Peak-to-peak roll, pitch and yaw (deg) of the torso over the stride, per converged point."""
+    from gallop.metrics import torso_ranges
+
+    ok = set(zip(table.gait[table.success], table.speed[table.success]))
+    rows = []
+    for p in paths:
+        sol = read_solution(p)
+        key = (sol["attrs"]["gait"], round(float(sol["attrs"]["speed"]), 2))
+        if key in ok:
+            ranges = torso_ranges(sol["q"])
+            rows.append(dict(gait=key[0], speed=key[1], **{f"{k}_range_deg": ranges[k]
+                                                        for k in ("roll", "pitch", "yaw")}))
+    columns = ["gait", "speed", "roll_range_deg", "pitch_range_deg", "yaw_range_deg"]
+    return pd.DataFrame(rows, columns=columns).sort_values(["gait", "speed"]).reset_index(drop=True)
+
+
+CHAIN_COLUMNS = ["gait", "direction", "attempted", "converged", "verified", "last_speed", "last_cot",
+                 "first_failed_speed", "first_failed_status", "end", "binding", "binding_not_at_seed"]
+
+
+def _reach_of(limits, gait, speed):
+    row = limits[(limits.gait == gait) & np.isclose(limits.speed, speed)]
+    return {} if row.empty else row.drop(columns=["gait", "speed"]).iloc[0].to_dict()
+
+
+def _chain_end(chain, limits, seed_speed):
+    """(end, binding, binding_not_at_seed) of a chain's last good point."""
+    from gallop.limits import PHYSICAL, SOLVER_BOXES, binding
+
+    last = chain[chain.good].iloc[-1]
+    bound = binding(_reach_of(limits, last.gait, last.speed))
+    at_seed = set(binding(_reach_of(limits, last.gait, seed_speed)))
+    if any(name in PHYSICAL for name in bound):
+        end = "physical limit"
+    elif any(name in SOLVER_BOXES for name in bound):
+        end = "solver box"
+    else:
+        end = "solver failure"
+    return end, "; ".join(bound), "; ".join(n for n in bound if n not in at_seed)
+
+
+def feasible_ranges(table, verified=None, limits=None, seed=2.0, sweep=None):
+    """Per gait and direction from the seed speed (up, down): the chain's points, its
+    last good speed (converged, and passing verify when `verified` is given), the first
+    failed speed past it and that solve's status, and why the chain ended there.
+
+    `end`: "end of sweep" (the chain reached `sweep`'s bound, (lo, hi) m/s), "not yet
+    solved" (no file past the last good one: a sweep still running), "physical
+    limit" (a robot or study limit binds at the last good point: gallop.limits),
+    "solver box" (only a solver box binds), "solver failure" (none binds), "seed failed".
+    `binding` lists the binding limits at the last good point, nearest first;
+    `binding_not_at_seed` those of them that do not bind at the seed speed.
     """
-    ok = table[table.success]
-    out = table.groupby("gait").size().rename("attempted").to_frame()
-    out["converged"] = ok.groupby("gait").size()
-    out["min_speed"] = ok.groupby("gait").speed.min()
-    out["max_speed"] = ok.groupby("gait").speed.max()
-    out["min_cot"] = ok.groupby("gait").cot.min()
-    counts = {"converged": 0}
+    table = table.assign(speed=table.speed.round(2))
+    good = table.success.copy()
     if verified is not None:
-        passed = verified[verified.passed][["gait", "speed"]].assign(speed=lambda f: f.speed.round(2))
-        good = ok.merge(passed, on=["gait", "speed"])
-        out["verified"] = good.groupby("gait").size()
-        out["min_speed_verified"] = good.groupby("gait").speed.min()
-        out["max_speed_verified"] = good.groupby("gait").speed.max()
-        counts["verified"] = 0
-    return out.fillna(counts).reset_index()
+        passed = verified[verified.passed].assign(speed=lambda f: f.speed.round(2))
+        good &= pd.MultiIndex.from_frame(table[["gait", "speed"]]).isin(
+            pd.MultiIndex.from_frame(passed[["gait", "speed"]]))
+    table = table.assign(good=good.to_numpy())
+    limits = limits if limits is not None else pd.DataFrame(columns=["gait", "speed"])
+    lo, hi = sweep or (table.speed.min(), table.speed.max())
+    rows = []
+    for gait, points in table.groupby("gait"):
+        for direction, chain in (("up", points[points.speed >= seed].sort_values("speed")),
+                                 ("down", points[points.speed <= seed].sort_values("speed", ascending=False))):
+            row = dict(gait=gait, direction=direction, attempted=len(chain),
+                       converged=int(chain.success.sum()), verified=int(chain.good.sum()))
+            if chain.empty or not chain.good.iloc[0]:
+                rows.append(dict(row, end="seed failed"))
+                continue
+            last = chain[chain.good].iloc[-1]
+            after = chain[(chain.speed - last.speed) * (1 if direction == "up" else -1) > 0]
+            row.update(last_speed=last.speed, last_cot=last.cot)
+            if np.isclose(last.speed, hi if direction == "up" else lo):
+                row["end"] = "end of sweep"
+            elif after.empty:  # a sweep still running
+                row["end"] = "not yet solved"
+            else:
+                row["end"], row["binding"], row["binding_not_at_seed"] = _chain_end(chain, limits, seed)
+            if not after.empty:
+                first = after[~after.good].iloc[0] if (~after.good).any() else after.iloc[0]
+                row.update(first_failed_speed=first.speed, first_failed_status=first.solver_status)
+            rows.append(row)
+    return pd.DataFrame(rows, columns=CHAIN_COLUMNS)
 
 
 def benchmark_table(paths):
@@ -116,8 +206,9 @@ def validation_table(paths):
     return pd.DataFrame(rows, columns=VALIDATION_COLUMNS)
 
 
-def write_tables(solutions, outdir, benchmarks=(), verify=(), validation=()):
-    """cot.csv, cot_wide.csv (speed x gait), feasible_range.csv, benchmarks.csv, verify.csv,
+def write_tables(solutions, outdir, benchmarks=(), verify=(), validation=(), seed=2.0, sweep=None):
+    """cot.csv, cot_wide.csv (speed x gait), limits.csv, torso.csv, feasible_range.csv (chains from
+    the `seed` speed, m/s, over the sweep's (lo, hi) bounds), benchmarks.csv, verify.csv,
     validation.csv (MuJoCo runs)."""
     outdir = Path(outdir)
     table = cot_table(solutions)
@@ -126,7 +217,11 @@ def write_tables(solutions, outdir, benchmarks=(), verify=(), validation=()):
         index="speed", columns="gait", values="cot").reset_index()
     _write_csv(wide, outdir / "cot_wide.csv")
     checks = verify_table(verify)
-    _write_csv(feasible_ranges(table, checks if verify else None), outdir / "feasible_range.csv")
+    limits = limits_table(solutions, table)
+    _write_csv(limits, outdir / "limits.csv")
+    _write_csv(torso_table(solutions, table), outdir / "torso.csv")
+    _write_csv(feasible_ranges(table, checks if verify else None, limits, seed, sweep),
+               outdir / "feasible_range.csv")
     _write_csv(benchmark_table(benchmarks), outdir / "benchmarks.csv")
     _write_csv(checks, outdir / "verify.csv")
     _write_csv(validation_table(validation), outdir / "validation.csv")

@@ -1,6 +1,6 @@
-"""The `gallop` command line: solve, verify, mirror, simulate, aggregate, figures.
+"""The `gallop` command line: solve, verify, mirror, simulate, aggregate, figures, summary.
 
-Exit codes: 0 success; 1 verify found a failing check; 2 bad input (nothing written);
+Exit codes: 0 success; 1 verify found a failing check (or summary --check a stale README);
 3 the solver did not converge, or only to points verify rejects (the file is written
 with success=false).
 
@@ -122,8 +122,30 @@ def cmd_simulate(args):
 def cmd_aggregate(args):
     from gallop.aggregate import write_tables
 
+    speeds = _load_config(args.config)["speeds"]
     write_tables(args.solutions, args.outdir, benchmarks=args.benchmarks, verify=args.verify,
-                 validation=args.validation)
+                 validation=args.validation, seed=speeds["seed"], sweep=(speeds["start"], speeds["stop"]))
+    return 0
+
+
+def cmd_summary(args):
+    from gallop.config import speed_grid
+    from gallop.summary import results_markdown, rewrite_readme
+
+    config = _load_config(args.config)
+    for name in ("cot.csv", "verify.csv", "feasible_range.csv", "torso.csv", "benchmarks.csv"):
+        if not (args.tables / name).is_file():
+            raise InputError(f"{args.tables / name} not found: run `snakemake aggregate` first")
+    expected = len(config["gaits"]) * len(speed_grid(config["speeds"]))
+    text = results_markdown(args.tables, args.results, expected, config["validation"]["torso_speed"])
+    if args.check:
+        current = args.readme.read_text()
+        if text.rstrip("\n") not in current:
+            print(f"{args.readme}'s results block is not what the tables give: run gallop summary")
+            return 1
+        return 0
+    changed = rewrite_readme(args.readme, text)
+    print(f"{args.readme}: results block {'rewritten' if changed else 'unchanged'}")
     return 0
 
 
@@ -174,7 +196,15 @@ def _parser():
     a.add_argument("--verify", nargs="*", type=Path, default=[], help="gallop verify reports")
     a.add_argument("--validation", nargs="*", type=Path, default=[], help="gallop simulate reports")
     a.add_argument("--outdir", required=True, type=Path)
+    a.add_argument("--config", type=Path, help="the run's config (its seed speed and sweep range)")
     a.set_defaults(func=cmd_aggregate)
+    y = sub.add_parser("summary", help="rewrite the README's results block from the tables")
+    y.add_argument("--tables", type=Path, default=Path("results/tables"))
+    y.add_argument("--results", type=Path, default=Path("results"))
+    y.add_argument("--readme", type=Path, default=Path("README.md"))
+    y.add_argument("--config", type=Path, help="the run's config (gaits, speeds, torso speed)")
+    y.add_argument("--check", action="store_true", help="exit 1 if the block is not up to date")
+    y.set_defaults(func=cmd_summary)
     f = sub.add_parser("figures", help="figures from the CoT table and solution files")
     f.add_argument("--table", required=True, type=Path)
     f.add_argument("solutions", nargs="*", type=Path)

@@ -1,80 +1,19 @@
 gaits:
-- RG2
+- TG0
+- RG0
+- TGG
+- RGG
+- TGE
+- RGE
 - TG2
+- RG2
 speeds:
-  start: 1.9
-  stop: 2.1
+  start: 0.5
+  stop: 6.6
   step: 0.1
   seed: 2.0
   search_min: 0.1
   search_max: 8.0
-grid:
-  intervals_single: 4
-  intervals_other: 2
-objective:
-  power_abs: slack
-  power_points: 4
-  torque_regularisation: 0.001
-  power_smoothing: 0.01
-guess:
-  stride_periods:
-  - 0.36
-  mirror_twin: false
-  base_height: 0.28
-  swing_height: 0.06
-  single_fraction: 0.16
-  coarse_grid:
-    intervals_single: 3
-    intervals_other: 2
-  coarse_power_abs: slack
-bounds:
-  acceleration: 10000.0
-  base_y: 0.1
-  base_z:
-  - 0.12
-  - 0.45
-  base_angle_deg: 50.0
-  hip_deg:
-  - -20.0
-  - 20.0
-  thigh_deg:
-  - -60.0
-  - 120.0
-  calf_deg:
-  - -120.0
-  - -52.5
-  base_speed: 15.0
-  domain_duration:
-  - 0.03
-  - 1.0
-  friction: 0.6
-  clearance_stance: 0.02
-  clearance_flight: 0.04
-  touchdown_velocity_xy:
-  - -1.0
-  - 1.0
-  touchdown_velocity_z:
-  - -1.0
-  - 0.0
-  speed_tolerance: 0.01
-  lag_margin: 0.02
-validation:
-  torso_speed: 2.0
-  diagram_speed: 2.0
-verify:
-  cot_interpolated: 0.1
-  dynamics_residual: 0.001
-  foot_height: 0.001
-  foot_slip: 0.001
-  foot_speed: 0.01
-  consistency: 1.0e-06
-  impact: 0.0001
-  force: 0.0001
-  limits: 0.0001
-  periodicity: 1.0e-05
-  cot_agreement: 0.02
-  momentum: 0.01
-  solver_box: 0.99
 model:
   urdf_package: example-robot-data
   urdf_path: a1_description/urdf/a1.urdf
@@ -115,6 +54,58 @@ model:
     RL: RL_foot
   foot_radius: 0.02
   gravity: 9.81
+bounds:
+  base_y: 0.1
+  base_z:
+  - 0.12
+  - 0.45
+  base_angle_deg: 50.0
+  hip_deg:
+  - -20.0
+  - 20.0
+  thigh_deg:
+  - -60.0
+  - 120.0
+  calf_deg:
+  - -120.0
+  - -52.5
+  base_speed: 15.0
+  acceleration: 30000.0
+  domain_duration:
+  - 0.03
+  - 1.0
+  friction: 0.6
+  clearance_stance: 0.02
+  clearance_flight: 0.04
+  touchdown_velocity_xy:
+  - -1.0
+  - 1.0
+  touchdown_velocity_z:
+  - -1.0
+  - 0.0
+  speed_tolerance: 0.01
+  lag_margin: 0.02
+grid:
+  intervals_single: 10
+  intervals_other: 5
+objective:
+  torque_regularisation: 0.001
+  power_points: 8
+  power_abs: smooth
+  power_smoothing: 0.01
+guess:
+  stride_periods:
+  - 0.3
+  - 0.36
+  - 0.42
+  base_height: 0.28
+  swing_height: 0.06
+  single_fraction: 0.16
+  coarse_grid:
+    intervals_single: 3
+    intervals_other: 2
+  coarse_power_abs: slack
+  mirror_twin: true
 solver:
   tol: 0.0001
   constr_viol_tol: 1.0e-07
@@ -137,6 +128,23 @@ solver:
   print_level: 0
   compile: true
   cache_dir: .gallop-cache
+verify:
+  dynamics_residual: 0.001
+  foot_height: 0.001
+  foot_slip: 0.001
+  foot_speed: 0.01
+  consistency: 1.0e-06
+  impact: 0.0001
+  force: 0.0001
+  limits: 0.0001
+  periodicity: 1.0e-05
+  cot_agreement: 0.02
+  cot_interpolated: 0.03
+  momentum: 0.01
+  solver_box: 0.99
+validation:
+  torso_speed: 5.0
+  diagram_speed: 2.0
 simulation:
   speeds:
   - 2.0

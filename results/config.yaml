@@ -42,7 +42,6 @@ model:
   foot_radius: 0.02
   gravity: 9.81
 bounds:
-  acceleration: 10000.0
   base_y: 0.1
   base_z:
   - 0.12
@@ -58,6 +57,7 @@ bounds:
   - -120.0
   - -52.5
   base_speed: 15.0
+  acceleration: 30000.0
   domain_duration:
   - 0.03
   - 1.0
@@ -73,17 +73,18 @@ bounds:
   speed_tolerance: 0.01
   lag_margin: 0.02
 grid:
-  intervals_single: 4
-  intervals_other: 2
+  intervals_single: 10
+  intervals_other: 5
 objective:
-  power_abs: slack
-  power_points: 4
   torque_regularisation: 0.001
+  power_points: 8
+  power_abs: smooth
   power_smoothing: 0.01
 guess:
   stride_periods:
+  - 0.3
   - 0.36
-  mirror_twin: false
+  - 0.42
   base_height: 0.28
   swing_height: 0.06
   single_fraction: 0.16
@@ -91,6 +92,7 @@ guess:
     intervals_single: 3
     intervals_other: 2
   coarse_power_abs: slack
+  mirror_twin: true
 solver:
   tol: 0.0001
   constr_viol_tol: 1.0e-07
@@ -114,7 +116,6 @@ solver:
   compile: true
   cache_dir: .gallop-cache
 verify:
-  cot_interpolated: 0.1
   dynamics_residual: 0.001
   foot_height: 0.001
   foot_slip: 0.001
@@ -125,5 +126,6 @@ verify:
   limits: 0.0001
   periodicity: 1.0e-05
   cot_agreement: 0.02
+  cot_interpolated: 0.03
   momentum: 0.01
   solver_box: 0.99

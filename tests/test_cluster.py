@@ -26,6 +26,6 @@ def test_test_config_runs_as_slurm_jobs(tmp_path):
     assert proc.returncode == 0, out[-4000:]
     job_ids = re.findall(r"SLURM jobid (\d+)", out)
     assert len(job_ids) >= 6, out[-4000:]  # 6 solves (plus verify, tables, figures)
-    for report in (tmp_path / "results" / "verify").rglob("*.txt"):
+    for report in (tmp_path / "results-test" / "verify").rglob("*.txt"):
         text = report.read_text()
         assert "FAIL" not in text.splitlines()[-1], f"{report}: {text}"

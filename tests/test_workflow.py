@@ -107,7 +107,7 @@ def test_fresh_clone_resolves_only_stale_points(tmp_path):
     src.mkdir()
     _copy_repo(src)
     config = load_config(REPO_ROOT / "config" / "test.yaml")
-    solutions = src / "results" / "solutions" / "RG2"
+    solutions = src / "results-test" / "solutions" / "RG2"
     solutions.mkdir(parents=True)
     _stored_point(solutions / "v2.00.h5", config)
     _stored_point(solutions / "v2.10.h5", config, config_hash="0" * 16)
@@ -120,9 +120,9 @@ def test_fresh_clone_resolves_only_stale_points(tmp_path):
     proc = snakemake("-n", "--cores", "2", "--configfile", "config/test.yaml", cwd=clone)
     assert proc.returncode == 0, proc.stderr
     assert _solve_targets(proc.stdout) == {
-        "results/solutions/RG2/v2.10.h5", "results/solutions/RG2/v1.90.h5",
-        *(f"results/solutions/TG2/v{s}.h5" for s in ("1.90", "2.00", "2.10"))}, proc.stdout
-    why = (clone / "results" / "stale" / "RG2" / "v2.10.txt").read_text()
+        "results-test/solutions/RG2/v2.10.h5", "results-test/solutions/RG2/v1.90.h5",
+        *(f"results-test/solutions/TG2/v{s}.h5" for s in ("1.90", "2.00", "2.10"))}, proc.stdout
+    why = (clone / "results-test" / "stale" / "RG2" / "v2.10.txt").read_text()
     assert why.startswith("solve config 0000000000000000, not ")
     assert _job_count(proc.stdout, "verify") == 5  # the valid point's report stands
 
@@ -133,7 +133,8 @@ def test_config_files_keep_their_time_unless_changed(tmp_path):
     _copy_repo(tmp_path)
     base = ("-n", "--cores", "1", "--configfile", "config/test.yaml")
     assert snakemake(*base, cwd=tmp_path).returncode == 0
-    solve_cfg, full_cfg = tmp_path / "results" / "config.yaml", tmp_path / "results" / "config-full.yaml"
+    results = tmp_path / "results-test"
+    solve_cfg, full_cfg = results / "config.yaml", results / "config-full.yaml"
     before = solve_cfg.stat().st_mtime_ns, full_cfg.read_text()
     other = tmp_path / "other.yaml"
     other.write_text("simulation: {strides: 3}\n")
@@ -148,8 +149,8 @@ def test_killed_run_resumes(tmp_path):
     cmd = ["snakemake", "--cores", "2", "--configfile", "config/test.yaml"]
     proc = subprocess.Popen(cmd, cwd=tmp_path, start_new_session=True,
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    solutions = tmp_path / "results" / "solutions"
-    reports = tmp_path / "results" / "verify"
+    solutions = tmp_path / "results-test" / "solutions"
+    reports = tmp_path / "results-test" / "verify"
 
     def finished():
         # a solve whose verify job has started is one Snakemake recorded as complete; a
@@ -176,8 +177,8 @@ def test_killed_run_resumes(tmp_path):
     for p in files:
         with h5py.File(p) as h5:
             assert h5.attrs["schema"] == "gallop.solution/1"
-    assert (tmp_path / "results" / "tables" / "cot.csv").exists()
-    assert (tmp_path / "results" / "figures" / "cot_vs_speed.png").exists()
+    assert (tmp_path / "results-test" / "tables" / "cot.csv").exists()
+    assert (tmp_path / "results-test" / "figures" / "cot_vs_speed.png").exists()
 
 
 def test_report_renders(tmp_path):

@@ -5,20 +5,26 @@ rule aggregate:
     input:
         solutions=all_solutions(),
         benchmarks=all_benchmarks(),
-        verify=[f"results/verify/{g}/v{s}.txt" for g in GAITS for s in SPEEDS],
+        verify=[f"{RESULTS}/verify/{g}/v{s}.txt" for g in GAITS for s in SPEEDS],
         validation=all_validations(),
+        config=RESOLVED_CONFIG,
     output:
-        cot=report("results/tables/cot.csv", caption="../report/cot_table.rst", category="Tables"),
-        wide=report("results/tables/cot_wide.csv", caption="../report/cot_wide.rst", category="Tables"),
-        feasible=report("results/tables/feasible_range.csv", caption="../report/feasible.rst",
+        cot=report(RESULTS + "/tables/cot.csv", caption="../report/cot_table.rst", category="Tables"),
+        wide=report(RESULTS + "/tables/cot_wide.csv", caption="../report/cot_wide.rst", category="Tables"),
+        feasible=report(RESULTS + "/tables/feasible_range.csv", caption="../report/feasible.rst",
                         category="Tables"),
-        benchmarks=report("results/tables/benchmarks.csv", caption="../report/benchmarks.rst",
+        limits=report(RESULTS + "/tables/limits.csv", caption="../report/limits.rst", category="Tables"),
+        torso=report(RESULTS + "/tables/torso.csv", caption="../report/torso_table.rst", category="Tables"),
+        benchmarks=report(RESULTS + "/tables/benchmarks.csv", caption="../report/benchmarks.rst",
                           category="Tables"),
-        verify=report("results/tables/verify.csv", caption="../report/verify.rst", category="Tables"),
-        validation=report("results/tables/validation.csv", caption="../report/validation.rst",
+        verify=report(RESULTS + "/tables/verify.csv", caption="../report/verify.rst", category="Tables"),
+        validation=report(RESULTS + "/tables/validation.csv", caption="../report/validation.rst",
                           category="Tables"),
+    params:
+        outdir=RESULTS + "/tables",
     log:
         "logs/aggregate.log",
     shell:
         "gallop aggregate {input.solutions} --benchmarks {input.benchmarks} "
-        "--verify {input.verify} --validation {input.validation} --outdir results/tables > {log} 2>&1"
+        "--verify {input.verify} --validation {input.validation} --config {input.config} "
+        "--outdir {params.outdir} > {log} 2>&1"

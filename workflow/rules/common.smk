@@ -14,8 +14,9 @@ validate_config(config)  # cross-key rules (seed inside the sweep, ordered bound
 # The run's config, written here when its content changes rather than by a rule: a
 # fresh clone's modification times say nothing, so the jobs take these files as
 # ancient() and a stored point is judged by its provenance (stored_point_state).
-SOLVE_CONFIG = "results/config.yaml"  # the sections `gallop solve` reads
-RESOLVED_CONFIG = "results/config-full.yaml"  # all of it, for the simulation and figures
+RESULTS = config["results_dir"]  # the study's results/, config/test.yaml's results-test/
+SOLVE_CONFIG = f"{RESULTS}/config.yaml"  # the sections `gallop solve` reads
+RESOLVED_CONFIG = f"{RESULTS}/config-full.yaml"  # all of it, for the simulation and figures
 write_config(solve_sections(config), SOLVE_CONFIG, only_if_changed=True)
 write_config(config, RESOLVED_CONFIG, only_if_changed=True)
 
@@ -30,7 +31,7 @@ wildcard_constraints:
 
 
 def solution_path(gait, speed):
-    return f"results/solutions/{gait}/v{speed}.h5"
+    return f"{RESULTS}/solutions/{gait}/v{speed}.h5"
 
 
 def point_state(wildcards):
@@ -42,7 +43,7 @@ def stale_flag(wildcards):
     solve config, else {}. The marker, a file saying why, is written newer than the
     stored solution, so the solve reruns; the solve removes it."""
     marker = stale_marker(solution_path(wildcards.gait, wildcards.speed),
-                          f"results/stale/{wildcards.gait}/v{wildcards.speed}.txt", config)
+                          f"{RESULTS}/stale/{wildcards.gait}/v{wildcards.speed}.txt", config)
     return {} if marker is None else {"stale": str(marker)}
 
 
@@ -90,4 +91,4 @@ def all_solutions():
 
 
 def all_benchmarks():
-    return [f"results/benchmarks/solve/{g}/v{s}.tsv" for g in GAITS for s in SPEEDS]
+    return [f"{RESULTS}/benchmarks/solve/{g}/v{s}.tsv" for g in GAITS for s in SPEEDS]

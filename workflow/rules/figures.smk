@@ -9,13 +9,15 @@ rule figures:
         config=RESOLVED_CONFIG,
     output:
         **{
-            name: report(f"results/figures/{name}.png", caption=f"../report/{name}.rst",
+            name: report(f"{RESULTS}/figures/{name}.png", caption=f"../report/{name}.rst",
                          category="Figures")
             for name in FIGURES
         },
-        pdf=[f"results/figures/{name}.pdf" for name in FIGURES],
+        pdf=[f"{RESULTS}/figures/{name}.pdf" for name in FIGURES],
+    params:
+        outdir=RESULTS + "/figures",
     log:
         "logs/figures.log",
     shell:
         "gallop figures --table {input.table} {input.solutions} --config {input.config} "
-        "--outdir results/figures > {log} 2>&1"
+        "--outdir {params.outdir} > {log} 2>&1"

@@ -5,14 +5,14 @@ rule solve:
     input:
         unpack(solve_inputs),
     output:
-        solution="results/solutions/{gait}/v{speed}.h5",
+        solution=RESULTS + "/solutions/{gait}/v{speed}.h5",
     params:
         warm=lambda wildcards, input: f"--warm-start {input.warm}" if "warm" in input.keys() else "",
         done=lambda wildcards, input: f" && rm -f {input.stale}" if "stale" in input.keys() else "",
     log:
-        "logs/solve/{gait}/v{speed}.log",
+        "logs/" + RESULTS + "/solve/{gait}/v{speed}.log",
     benchmark:
-        "results/benchmarks/solve/{gait}/v{speed}.tsv"
+        RESULTS + "/benchmarks/solve/{gait}/v{speed}.tsv"
     threads: 1
     resources:
         runtime=solve_runtime,
@@ -29,9 +29,9 @@ rule verify:
     input:
         solution=stored_solution,
     output:
-        report="results/verify/{gait}/v{speed}.txt",
+        report=RESULTS + "/verify/{gait}/v{speed}.txt",
     log:
-        "logs/verify/{gait}/v{speed}.log",
+        "logs/" + RESULTS + "/verify/{gait}/v{speed}.log",
     threads: 1
     resources:
         runtime=10,

@@ -3,7 +3,7 @@ SIM_SPEEDS = [f"{s:.2f}" for s in config["simulation"]["speeds"]]
 
 
 def all_validations():
-    return [f"results/validation/{g}/v{s}.json" for g in GAITS for s in SIM_SPEEDS if s in SPEEDS]
+    return [f"{RESULTS}/validation/{g}/v{s}.json" for g in GAITS for s in SIM_SPEEDS if s in SPEEDS]
 
 
 rule simulate:
@@ -11,11 +11,11 @@ rule simulate:
         solution=stored_solution,
         config=ancient(RESOLVED_CONFIG),
     output:
-        report="results/validation/{gait}/v{speed}.json",
+        report=RESULTS + "/validation/{gait}/v{speed}.json",
     log:
-        "logs/simulate/{gait}/v{speed}.log",
+        "logs/" + RESULTS + "/simulate/{gait}/v{speed}.log",
     benchmark:
-        "results/benchmarks/simulate/{gait}/v{speed}.tsv"
+        RESULTS + "/benchmarks/simulate/{gait}/v{speed}.tsv"
     threads: 1
     resources:
         runtime=30,

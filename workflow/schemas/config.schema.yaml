@@ -21,8 +21,12 @@ definitions:
       hip: {type: number, minimum: 0}
       thigh: {type: number, minimum: 0}
       calf: {type: number, minimum: 0}
-required: [gaits, speeds, model, bounds, grid, objective, guess, solver, verify, simulation]
+required: [results_dir, gaits, speeds, model, bounds, grid, objective, guess, solver, verify, simulation]
 properties:
+  results_dir:
+    description: the workflow's output directory, relative to the working directory
+    type: string
+    pattern: "^[A-Za-z0-9_.-]+(/[A-Za-z0-9_.-]+)*$"
   gaits:
     description: gait ids to sweep (TG0 RG0 TGG RGG TGE RGE TG2 RG2, optionally with -FL)
     type: array

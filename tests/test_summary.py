@@ -1,0 +1,42 @@
+"""The README's results block: written from the tables, and up to date with them."""
+
+import subprocess
+import sys
+
+import pandas as pd
+import pytest
+
+from gallop.config import REPO_ROOT
+from gallop.summary import END, START, _cheapest, rewrite_readme
+from gallop.errors import InputError
+
+
+def test_cheapest_gait_bands():
+    speeds = [1.0, 1.1, 1.2, 1.3]
+    cot = pd.DataFrame(dict(gait=["RGG"] * 4 + ["TG2"] * 4, speed=speeds * 2,
+                            cot=[0.15, 0.16, 0.20, 0.21, 0.18, 0.17, 0.19, 0.20],
+                            good=[True] * 7 + [False]))
+    lines = _cheapest(cot)
+    assert lines[2].startswith("| 1.0 to 1.1 | RGG | 0.1500 to 0.1600 | TG2 (+13.1%) | 2 |")
+    assert lines[3].startswith("| 1.2 to 1.2 | TG2 | 0.1900 to 0.1900 | RGG (+5.3%) | 2 |")
+    assert lines[4].startswith("| 1.3 to 1.3 | RGG | 0.2100 to 0.2100 | - | 1 |")  # TG2 failed verify
+
+
+def test_rewrite_keeps_the_rest(tmp_path):
+    readme = tmp_path / "README.md"
+    readme.write_text(f"# head\n\n{START}\nold\n{END}\n\ntail\n")
+    assert rewrite_readme(readme, f"{START}\nnew\n{END}\n")
+    assert readme.read_text() == f"# head\n\n{START}\nnew\n{END}\n\ntail\n"
+    assert not rewrite_readme(readme, f"{START}\nnew\n{END}\n")
+    readme.write_text("# no block\n")
+    with pytest.raises(InputError, match="no results block"):
+        rewrite_readme(readme, "x")
+
+
+@pytest.mark.skipif(not (REPO_ROOT / "results" / "tables" / "cot.csv").is_file(),
+                    reason="no committed tables")
+def test_readme_results_are_the_committed_tables():
+    """Every number of the README's results block comes from the committed tables."""
+    proc = subprocess.run([sys.executable, "-m", "gallop", "summary", "--check"], cwd=REPO_ROOT,
+                          capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
