@@ -9,6 +9,7 @@ configfile: "config.yaml"
 
 include: "workflow/rules/common.smk"
 include: "workflow/rules/solve.smk"
+include: "workflow/rules/polish.smk"
 include: "workflow/rules/validate.smk"
 include: "workflow/rules/aggregate.smk"
 include: "workflow/rules/figures.smk"
@@ -19,3 +20,4 @@ rule all:
     input:
         rules.aggregate.output,
         rules.figures.output,
+        [f"{RESULTS}/figures/animations/{g}.gif" for g in GAITS if DIAGRAM_SPEED in SPEEDS],

@@ -111,6 +111,12 @@ verify:
                              # of gravity and contact forces (sees dynamics that fail between nodes)
   solver_box: 0.99           # largest fraction of bounds.acceleration and base_speed a solution may reach
 
+polish:                      # after a gait's chains (gallop/polish.py, gallop/mesh.py)
+  basin_threshold: 0.02      # re-solve a point whose CoT is this far (relative) above its neighbours' line
+  rounds: 5                  # at most this many rounds of such re-solves
+  retry_chain_ends: true     # a cold solve at a chain's first failed speed where no new limit binds there
+  mesh_low_speed: 1.0        # m/s, the mesh check's low speed (besides each gait's highest)
+
 validation:
   torso_speed: 5.0           # m/s, speed of the torso-motion figure
   diagram_speed: 2.0         # m/s, speed of the gait diagrams

@@ -18,6 +18,10 @@ guess: {stride_periods: [0.42], mirror_twin: false}
 # optimiser spending accelerations the 3/2 grid cannot resolve; 1e4 passed
 bounds: {acceleration: 1.0e+4}
 validation: {torso_speed: 2.0, diagram_speed: 2.0}
+# the mesh check at one speed per gait (the highest, 2.1 m/s), stopped after 300
+# iterations on the 8/4 grid: it exercises the stage; a converged check takes longer
+polish: {mesh_low_speed: 2.1}
+solver: {max_iter_regrid: 300}
 verify:
   # the coarse grid's interpolated CoT is 8 to 9% above its quadrature (TG2, RG2 at 2 m/s);
   # this config exercises the pipeline, the default grid is held to config.yaml's 3%

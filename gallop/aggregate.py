@@ -206,10 +206,21 @@ def validation_table(paths):
     return pd.DataFrame(rows, columns=VALIDATION_COLUMNS)
 
 
-def write_tables(solutions, outdir, benchmarks=(), verify=(), validation=(), seed=2.0, sweep=None):
+def _concat(paths, columns):
+    frames = [pd.read_csv(p) for p in paths]
+    frames = [f for f in frames if not f.empty]
+    return pd.concat(frames, ignore_index=True) if frames else pd.DataFrame(columns=columns)
+
+
+def write_tables(solutions, outdir, benchmarks=(), verify=(), validation=(), polish=(), mesh=(),
+                 seed=2.0, sweep=None):
     """cot.csv, cot_wide.csv (speed x gait), limits.csv, torso.csv, feasible_range.csv (chains from
     the `seed` speed, m/s, over the sweep's (lo, hi) bounds), benchmarks.csv, verify.csv,
-    validation.csv (MuJoCo runs)."""
+    validation.csv (MuJoCo runs), polish.csv and mesh_check.csv (the gallop polish and
+    gallop mesh-check tables of every gait)."""
+    from gallop.mesh import MESH_COLUMNS
+    from gallop.polish import POLISH_COLUMNS
+
     outdir = Path(outdir)
     table = cot_table(solutions)
     _write_csv(table, outdir / "cot.csv")
@@ -225,5 +236,7 @@ def write_tables(solutions, outdir, benchmarks=(), verify=(), validation=(), see
     _write_csv(benchmark_table(benchmarks), outdir / "benchmarks.csv")
     _write_csv(checks, outdir / "verify.csv")
     _write_csv(validation_table(validation), outdir / "validation.csv")
+    _write_csv(_concat(polish, POLISH_COLUMNS), outdir / "polish.csv")
+    _write_csv(_concat(mesh, MESH_COLUMNS), outdir / "mesh_check.csv")
     log.info("wrote tables of %d solutions to %s", len(table), outdir)
     return table

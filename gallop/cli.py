@@ -1,4 +1,5 @@
-"""The `gallop` command line: solve, verify, mirror, simulate, aggregate, figures, summary.
+"""The `gallop` command line: solve, verify, mirror, simulate, polish, mesh-check, animate,
+aggregate, figures, summary.
 
 Exit codes: 0 success; 1 verify found a failing check (or summary --check a stale README);
 3 the solver did not converge, or only to points verify rejects (the file is written
@@ -59,24 +60,11 @@ def cmd_solve(args):
 
 
 def cmd_verify(args):
-    from gallop.storage import read_solution
-    from gallop.verify import format_checks, verify_solution
+    from gallop.report import verify_report
 
-    from gallop.config import merge
-
-    sol = read_solution(args.file)
-    prov = sol["attrs"].get("provenance") or {}
-    config = _load_config(args.config)
-    if isinstance(prov, dict) and prov.get("config") and not args.config:
-        # the file's own study, with today's defaults for keys added since (a file made
-        # before a new check is judged by it, not rejected)
-        config = merge(config, prov["config"])
-    checks, derived = verify_solution(sol, config)
-    print(format_checks(checks))
-    failed = [c for c in checks if not c.ok]
-    status = "PASS" if not failed else f"FAIL ({len(failed)} checks)"
-    print(f"{status} {args.file}: impact energy absorbed {derived['impact_energy_loss_J']:.3f} J")
-    return 1 if failed else 0
+    text, passed = verify_report(args.file, args.config)
+    print(text)
+    return 0 if passed else 1
 
 
 def cmd_mirror(args):
@@ -119,12 +107,35 @@ def cmd_simulate(args):
     return 0
 
 
+def cmd_animate(args):
+    from gallop.animate import render_stride, write_gif
+    from gallop.robot import build_robot
+    from gallop.storage import read_solution
+
+    config = _load_config(args.config)
+    sol = read_solution(args.file)
+    if not sol["attrs"]["success"]:
+        note = f"{sol['attrs']['gait']} at {sol['attrs']['speed']:.2f} m/s: failed solve ({sol['attrs']['solver_status']})"
+        if not args.record_failed:
+            raise InputError(f"{args.file} is a failed solve ({sol['attrs']['solver_status']}): nothing to show")
+        write_gif(None, args.out, 1.0, note=note)  # the pipeline records it and goes on
+        print(f"{note} -> {args.out}")
+        return 0
+    images = render_stride(build_robot(config), sol, config, frames=args.frames)
+    period = float(sol["t"][-1] - sol["t"][0])
+    write_gif(images, args.out, period * args.slow_motion)
+    print(f"{sol['attrs']['gait']} v={sol['attrs']['speed']:.2f} m/s: {len(images)} frames of one "
+          f"{period:.3f} s stride, {args.slow_motion:g}x slower -> {args.out}")
+    return 0
+
+
 def cmd_aggregate(args):
     from gallop.aggregate import write_tables
 
     speeds = _load_config(args.config)["speeds"]
     write_tables(args.solutions, args.outdir, benchmarks=args.benchmarks, verify=args.verify,
-                 validation=args.validation, seed=speeds["seed"], sweep=(speeds["start"], speeds["stop"]))
+                 validation=args.validation, polish=args.polish, mesh=args.mesh, seed=speeds["seed"],
+                 sweep=(speeds["start"], speeds["stop"]))
     return 0
 
 
@@ -146,6 +157,49 @@ def cmd_summary(args):
         return 0
     changed = rewrite_readme(args.readme, text)
     print(f"{args.readme}: results block {'rewritten' if changed else 'unchanged'}")
+    return 0
+
+
+def _sweep_of(config, results, gait):
+    from gallop.config import speed_grid
+
+    speeds = speed_grid(config["speeds"])
+    return speeds, results / "solutions" / gait, results / "verify" / gait
+
+
+def cmd_polish(args):
+    from gallop.gaits import get_gait
+    from gallop.polish import polish_gait
+    from gallop.provenance import provenance
+    from gallop.storage import atomic_path
+
+    config = _load_config(args.config)
+    gait = get_gait(args.gait)
+    speeds, solutions, reports = _sweep_of(config, args.results, gait.id)
+    table = polish_gait(config, gait, speeds, config["speeds"]["seed"], solutions, reports,
+                        provenance(config), **config["polish"])
+    with atomic_path(args.out) as tmp:
+        table.to_csv(tmp, index=False)
+    print(f"{gait.id}: {len(table)} re-solves, {int(table.kept.sum())} kept -> {args.out}")
+    return 0
+
+
+def cmd_mesh_check(args):
+    from gallop.gaits import get_gait
+    from gallop.mesh import mesh_check, mesh_speeds
+    from gallop.polish import StoredSweep
+    from gallop.storage import atomic_path
+
+    config = _load_config(args.config)
+    gait = get_gait(args.gait)
+    speeds, solutions, reports = _sweep_of(config, args.results, gait.id)
+    sweep = StoredSweep(gait.id, speeds, solutions, reports)
+    chosen = mesh_speeds(speeds, sweep.good, config["polish"]["mesh_low_speed"])
+    points = [(s, sweep.paths[speeds.index(s)]) for s in chosen]
+    table = mesh_check(config, gait, points, args.results / "mesh" / gait.id)
+    with atomic_path(args.out) as tmp:
+        table.to_csv(tmp, index=False)
+    print(table.to_string(index=False))
     return 0
 
 
@@ -190,11 +244,22 @@ def _parser():
     r.add_argument("--record-failed", action="store_true",
                    help="for a failed solve, write a 'skipped' report instead of an error")
     r.set_defaults(func=cmd_simulate)
+    n = sub.add_parser("animate", help="GIF of one optimised stride, rendered headless by MuJoCo")
+    n.add_argument("file", type=Path)
+    n.add_argument("--out", required=True, type=Path, help="GIF")
+    n.add_argument("--config", type=Path)
+    n.add_argument("--frames", type=int, default=48)
+    n.add_argument("--slow-motion", type=float, default=5.0, help="playback this many times slower")
+    n.add_argument("--record-failed", action="store_true",
+                   help="for a failed solve, a one-frame GIF that says so instead of an error")
+    n.set_defaults(func=cmd_animate)
     a = sub.add_parser("aggregate", help="tables from solution files")
     a.add_argument("solutions", nargs="*", type=Path)
     a.add_argument("--benchmarks", nargs="*", type=Path, default=[])
     a.add_argument("--verify", nargs="*", type=Path, default=[], help="gallop verify reports")
     a.add_argument("--validation", nargs="*", type=Path, default=[], help="gallop simulate reports")
+    a.add_argument("--polish", nargs="*", type=Path, default=[], help="gallop polish tables")
+    a.add_argument("--mesh", nargs="*", type=Path, default=[], help="gallop mesh-check tables")
     a.add_argument("--outdir", required=True, type=Path)
     a.add_argument("--config", type=Path, help="the run's config (its seed speed and sweep range)")
     a.set_defaults(func=cmd_aggregate)
@@ -205,6 +270,14 @@ def _parser():
     y.add_argument("--config", type=Path, help="the run's config (gaits, speeds, torso speed)")
     y.add_argument("--check", action="store_true", help="exit 1 if the block is not up to date")
     y.set_defaults(func=cmd_summary)
+    for name, func, doc in (("polish", cmd_polish, "after a gait's chains: basin jumps and chain ends re-solved"),
+                            ("mesh-check", cmd_mesh_check, "a gait's highest and a low speed on the doubled grid")):
+        c = sub.add_parser(name, help=doc)
+        c.add_argument("--gait", required=True)
+        c.add_argument("--config", type=Path, help="the run's config (speeds, solve sections, polish)")
+        c.add_argument("--results", type=Path, default=Path("results"), help="the sweep's results directory")
+        c.add_argument("--out", required=True, type=Path, help="CSV, a row per re-solve")
+        c.set_defaults(func=func)
     f = sub.add_parser("figures", help="figures from the CoT table and solution files")
     f.add_argument("--table", required=True, type=Path)
     f.add_argument("solutions", nargs="*", type=Path)

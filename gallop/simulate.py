@@ -53,11 +53,21 @@ def _quat_wxyz(rotation):
     return [w, x, y, z]
 
 
-def mjcf(robot, friction, timestep=5e-4, solref=(0.002, 1.0)):
+def _links(j, children, feet):
+    """Capsules from body j's origin to its children's and feet's (visual only: no
+    contact, no mass, the inertias being given)."""
+    ends = [np.asarray(c) for c in children] + [np.asarray(f) for f in feet]
+    return [f'<geom type="capsule" size="0.015" fromto="0 0 0 {_vec(e)}" contype="0" conaffinity="0" '
+            f'mass="0" rgba="0.3 0.3 0.35 1"/>' for e in ends if np.linalg.norm(e) > 1e-6]
+
+
+def mjcf(robot, friction, timestep=5e-4, solref=(0.002, 1.0), visual=False):
     """MJCF text of the robot on a flat floor: same bodies, inertias and armature as
     pinocchio.
 
-    Joints appear in pinocchio's order, so MuJoCo's qpos[7:] equals q[6:].
+    Joints appear in pinocchio's order, so MuJoCo's qpos[7:] equals q[6:]. With
+    `visual`, massless contact-free links (a box for the trunk, capsules for the legs)
+    and a light, for pictures.
     """
     model = robot.model
     feet_of = {}
@@ -79,6 +89,9 @@ def mjcf(robot, friction, timestep=5e-4, solref=(0.002, 1.0)):
         for foot, where in feet_of.get(j, []):
             parts.append(f'<geom name="{foot}_foot" type="sphere" size="{r}" pos="{_vec(where.translation)}" '
                          f'friction="{friction} 0.005 0.0001" contype="1" conaffinity="0"/>')
+        if visual:
+            parts += _links(j, [model.jointPlacements[c].translation for c in children.get(j, [])],
+                            [where.translation for _, where in feet_of.get(j, [])])
         parts += [body(c) for c in children.get(j, [])]
         parts.append("</body>")
         return "\n".join(parts)
@@ -87,14 +100,22 @@ def mjcf(robot, friction, timestep=5e-4, solref=(0.002, 1.0)):
         f'<motor name="{model.names[j]}" joint="{model.names[j]}" ctrllimited="true" '
         f'ctrlrange="{-robot.tau_limit[model.idx_vs[j] - 6]:.10g} {robot.tau_limit[model.idx_vs[j] - 6]:.10g}"/>'
         for j in range(2, model.njoints))
-    trunk = "\n".join([_inertial(model.inertias[1]), '<freejoint name="base"/>']
+    shell = ['<geom type="box" size="0.1335 0.097 0.057" contype="0" conaffinity="0" mass="0" '
+             'rgba="0.6 0.6 0.65 1"/>'] if visual else []  # the A1 trunk's outline
+    light = '<light pos="0 -1 3" dir="0 0.3 -1" directional="true"/>' if visual else ""
+    # a chequered floor, 0.25 m squares, so that the motion over it shows
+    asset = ('<asset><texture name="grid" type="2d" builtin="checker" rgb1="0.75 0.75 0.75" '
+             'rgb2="0.55 0.55 0.55" width="64" height="64"/><material name="grid" texture="grid" '
+             'texrepeat="4 4" texuniform="true"/></asset>') if visual else ""
+    floor_material = ' material="grid"' if visual else ""
+    trunk = "\n".join([_inertial(model.inertias[1]), '<freejoint name="base"/>'] + shell
                       + [body(c) for c in children.get(1, [])])
     return f"""<mujoco model="gallop_a1">
 <compiler angle="radian" autolimits="true"/>
 <option timestep="{timestep}" gravity="0 0 {-robot.gravity:.10g}" integrator="implicitfast"/>
-<default><geom solref="{_vec(solref)}"/></default>
-<worldbody>
-<geom name="floor" type="plane" size="0 0 1" friction="{friction} 0.005 0.0001" contype="0" conaffinity="1"/>
+<default><geom solref="{_vec(solref)}"/></default>{asset}
+<worldbody>{light}
+<geom name="floor" type="plane" size="0 0 1" friction="{friction} 0.005 0.0001" contype="0" conaffinity="1"{floor_material}/>
 <body name="trunk" pos="0 0 0.3">
 {trunk}
 </body>

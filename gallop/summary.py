@@ -106,6 +106,26 @@ def _torso(tables, cot, torso_speed):
     return speed, lines
 
 
+def _after_chains(tables):
+    """The polish and mesh-check lines (nothing when neither has run)."""
+    lines = []
+    polish = pd.read_csv(tables / "polish.csv") if (tables / "polish.csv").is_file() else pd.DataFrame()
+    if not polish.empty:
+        kept = polish[polish.kept]
+        moved = kept.assign(change=100 * (kept.cot_after - kept.cot_before) / kept.cot_before)
+        lines += ["", f"After the chains (`results/tables/polish.csv`): {len(polish)} re-solves, "
+                  f"{len(kept)} kept ({int((kept.kind == 'basin jump').sum())} basin jumps, median CoT "
+                  f"change {moved[moved.kind == 'basin jump'].change.median():.1f}%; "
+                  f"{int((kept.kind == 'chain end').sum())} chain-end points)."]
+    mesh = pd.read_csv(tables / "mesh_check.csv") if (tables / "mesh_check.csv").is_file() else pd.DataFrame()
+    if not mesh.empty:
+        lines += ["", "Mesh check, the doubled grid from the sweep's point (`results/tables/mesh_check.csv`):",
+                  "", "| gait | speed (m/s) | CoT | fine CoT | change | fine verified |", "|---|---|---|---|---|---|"]
+        lines += [f"| {r.gait} | {r.speed:.1f} | {r.cot:.4f} | {r.fine_cot:.4f} | {r.change_percent:+.1f}% | "
+                  f"{'yes' if r.fine_verified else 'no'} |" for r in mesh.itertuples()]
+    return lines
+
+
 def _size(results):
     files = [p for p in Path(results).rglob("*") if p.is_file()
              and "stale" not in p.parts and p.name != "report.html"]
@@ -146,6 +166,7 @@ def results_markdown(tables, results, expected, torso_speed):
     out += _cheapest(cot)
     title = f"Torso ranges at {speed:.1f} m/s" if speed is not None else "Torso ranges"
     out += ["", f"{title}, peak to peak over a stride (`results/tables/torso.csv`):", ""] + torso
+    out += _after_chains(tables)
     out += ["", f"The committed results: {n} files, {mb:.1f} MB. {_compute(tables, cot)}", "", END]
     return "\n".join(out) + "\n"
 

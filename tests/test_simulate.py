@@ -95,3 +95,23 @@ def test_reference_follows_the_transcriptions_interpolants():
     assert ref.at(0.0999)["contact"].tolist() == [True, False, False, False]
     distance = sol["q"][-1, 0] - sol["q"][0, 0]
     np.testing.assert_allclose(ref.at(0.3 + 0.05)["q"][0], ref.at(0.05)["q"][0] + distance)
+
+
+def test_animation_of_a_stride(solved, tmp_path):
+    """One stride rendered headless (MuJoCo's EGL): the robot moves between frames, and
+    the GIF holds every frame."""
+    from PIL import Image
+
+    from gallop.animate import render_stride, write_gif
+    from gallop.config import REPO_ROOT, load_config
+    from gallop.robot import build_robot
+    from gallop.storage import read_solution
+
+    config = load_config(REPO_ROOT / "config" / "test.yaml")
+    images = render_stride(build_robot(config), read_solution(solved), config, frames=6, size=(120, 160))
+    assert images.shape == (6, 120, 160, 3)
+    assert images[0].std() > 10  # not a blank frame
+    assert np.abs(images[0].astype(int) - images[3].astype(int)).mean() > 1  # the legs moved
+    write_gif(images, tmp_path / "s.gif", 1.0)
+    with Image.open(tmp_path / "s.gif") as gif:
+        assert gif.n_frames == 6

@@ -22,16 +22,6 @@ def gallop(*args):
     return subprocess.run([sys.executable, "-m", "gallop", *args], capture_output=True, text=True)
 
 
-@pytest.fixture(scope="session")
-def solved(tmp_path_factory):
-    out = tmp_path_factory.mktemp("solve") / "RG2" / "v2.00.h5"
-    proc = gallop("solve", "--gait", "RG2", "--speed", "2.0", "--config", TEST_CONFIG,
-                  "--out", str(out))
-    assert proc.returncode == 0, proc.stdout + proc.stderr
-    assert "RG2 v=2.00 m/s Solve_Succeeded" in proc.stdout
-    return out
-
-
 def _tampered(src, dst, edit):
     dst.write_bytes(src.read_bytes())
     with h5py.File(dst, "r+") as h5:

@@ -34,10 +34,6 @@ def solution_path(gait, speed):
     return f"{RESULTS}/solutions/{gait}/v{speed}.h5"
 
 
-def point_state(wildcards):
-    return stored_point_state(solution_path(wildcards.gait, wildcards.speed), config)
-
-
 def stale_flag(wildcards):
     """{'stale': marker file} when the stored point is from another solver version or
     solve config, else {}. The marker, a file saying why, is written newer than the
@@ -47,12 +43,35 @@ def stale_flag(wildcards):
     return {} if marker is None else {"stale": str(marker)}
 
 
+def stored(gait, speed, path=None):
+    """A point's solution file (or another file of the point, `path`) as an input:
+    ancient() while the point is valid, so that a fresh clone's modification times
+    rerun nothing; a plain input when it is to be solved, so that what reads it
+    follows the new file."""
+    path = path or solution_path(gait, speed)
+    valid = stored_point_state(solution_path(gait, speed), config) == "valid" and Path(path).is_file()
+    return ancient(path) if valid else path
+
+
 def stored_solution(wildcards):
-    """The point's solution file as an input: ancient() while valid, so that a fresh
-    clone's modification times rerun nothing; a plain input when it is to be solved, so
-    that its verify and simulation follow the new file."""
-    path = solution_path(wildcards.gait, wildcards.speed)
-    return ancient(path) if point_state(wildcards) == "valid" else path
+    return stored(wildcards.gait, wildcards.speed)
+
+
+def stored_sweep(wildcards):
+    """Every point of a gait's sweep and its verify report (stored()), for the stages
+    after its chains."""
+    return [stored(wildcards.gait, s) for s in SPEEDS] + [
+        stored(wildcards.gait, s, f"{RESULTS}/verify/{wildcards.gait}/v{s}.txt") for s in SPEEDS]
+
+
+def polished(wildcards):
+    """The gait's polish table as an input: ancient() once it exists and every point is
+    valid (nothing will re-run the polish), else plain, so that a new polish reruns
+    what reads the points after it."""
+    path = f"{RESULTS}/polish/{wildcards.gait}.csv"
+    done = Path(path).is_file() and all(
+        stored_point_state(solution_path(wildcards.gait, s), config) == "valid" for s in SPEEDS)
+    return ancient(path) if done else path
 
 
 def solve_inputs(wildcards):

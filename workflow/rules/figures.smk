@@ -1,5 +1,6 @@
 # Figures of the sweep (PNG for the report, PDF beside them).
 FIGURES = ["cot_vs_speed", "torso_motion", "gait_diagrams", "duty_period"]
+DIAGRAM_SPEED = f"{config['validation']['diagram_speed']:.2f}"
 
 
 rule figures:
@@ -21,3 +22,23 @@ rule figures:
     shell:
         "gallop figures --table {input.table} {input.solutions} --config {input.config} "
         "--outdir {params.outdir} > {log} 2>&1"
+
+
+rule animate:
+    """One optimised stride of a gait at `validation.diagram_speed`, rendered headless."""
+    input:
+        solution=lambda wildcards: stored(wildcards.gait, DIAGRAM_SPEED),
+        polish=polished,  # the point as the polish left it
+        config=ancient(RESOLVED_CONFIG),
+    output:
+        report(RESULTS + "/figures/animations/{gait}.gif", caption="../report/animation.rst",
+               category="Animations", labels={"gait": "{gait}"}),
+    log:
+        "logs/" + RESULTS + "/animate/{gait}.log",
+    threads: 1
+    resources:
+        runtime=10,
+        mem_mb=1500,
+    shell:
+        "gallop animate {input.solution} --config {input.config} --record-failed --out {output} "
+        "> {log} 2>&1"

@@ -9,6 +9,7 @@ def all_validations():
 rule simulate:
     input:
         solution=stored_solution,
+        polish=polished,  # the point as the polish left it
         config=ancient(RESOLVED_CONFIG),
     output:
         report=RESULTS + "/validation/{gait}/v{speed}.json",

@@ -21,7 +21,8 @@ definitions:
       hip: {type: number, minimum: 0}
       thigh: {type: number, minimum: 0}
       calf: {type: number, minimum: 0}
-required: [results_dir, gaits, speeds, model, bounds, grid, objective, guess, solver, verify, simulation]
+required: [results_dir, gaits, speeds, model, bounds, grid, objective, guess, solver, verify, polish,
+           simulation]
 properties:
   results_dir:
     description: the workflow's output directory, relative to the working directory
@@ -187,6 +188,16 @@ properties:
       cot_interpolated: {$ref: "#/definitions/pos"}
       momentum: {$ref: "#/definitions/pos"}
       solver_box: {$ref: "#/definitions/pos", description: "fraction of the solver-only boxes"}
+  polish:
+    description: the stages after a gait's chains (gallop polish, gallop mesh-check)
+    type: object
+    additionalProperties: false
+    required: [basin_threshold, rounds, retry_chain_ends, mesh_low_speed]
+    properties:
+      basin_threshold: {type: number, minimum: 0, description: "relative CoT above the neighbours' line"}
+      rounds: {type: integer, minimum: 1}
+      retry_chain_ends: {type: boolean}
+      mesh_low_speed: {$ref: "#/definitions/pos", description: "m/s"}
   validation:
     type: object
     additionalProperties: false
