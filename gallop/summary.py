@@ -112,11 +112,11 @@ def _after_chains(tables):
     polish = pd.read_csv(tables / "polish.csv") if (tables / "polish.csv").is_file() else pd.DataFrame()
     if not polish.empty:
         kept = polish[polish.kept]
-        moved = kept.assign(change=100 * (kept.cot_after - kept.cot_before) / kept.cot_before)
+        jumps = kept[kept.kind == "basin jump"]
+        change = (100 * (jumps.cot_after - jumps.cot_before) / jumps.cot_before).median()
+        moved = f"{len(jumps)} basin jumps" + (f", median CoT change {change:.1f}%" if len(jumps) else "")
         lines += ["", f"After the chains (`results/tables/polish.csv`): {len(polish)} re-solves, "
-                  f"{len(kept)} kept ({int((kept.kind == 'basin jump').sum())} basin jumps, median CoT "
-                  f"change {moved[moved.kind == 'basin jump'].change.median():.1f}%; "
-                  f"{int((kept.kind == 'chain end').sum())} chain-end points)."]
+                  f"{len(kept)} kept ({moved}; {int((kept.kind == 'chain end').sum())} chain-end points)."]
     mesh = pd.read_csv(tables / "mesh_check.csv") if (tables / "mesh_check.csv").is_file() else pd.DataFrame()
     if not mesh.empty:
         lines += ["", "Mesh check, the doubled grid from the sweep's point (`results/tables/mesh_check.csv`):",
