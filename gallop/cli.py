@@ -15,6 +15,8 @@ import os
 # 0.137, TG2 on the test grid), with one thread it is repeatable.
 for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_var, "1")
+# MuJoCo picks its OpenGL backend at its first import: headless EGL (gallop animate)
+os.environ.setdefault("MUJOCO_GL", "egl")
 
 import argparse  # noqa: E402
 import logging  # noqa: E402

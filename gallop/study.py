@@ -113,7 +113,9 @@ def solve_point(config, gait, speed, out, warm_start=None, provenance=None):
     `solver.warm_gap_max` is not attempted (each such step had cost 1000 + 1000
     iterations), and a step over failed speeds gets no half steps: the intermediate
     speeds failed at every half already, and the same halves from the same seed would
-    repeat those runs exactly. Returns the SolveResult; `out` is written either way.
+    repeat those runs exactly. Returns the SolveResult; `out` is written either way. The
+    file's provenance keeps the run's config (`provenance`, made by the caller), so
+    that such a step's point stays valid; the decision is in the log.
     """
     from gallop.config import merge
     from gallop.errors import InputError

@@ -4,6 +4,8 @@ import os
 # solve takes another floating point path (and can end in another local optimum).
 for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ[_var] = "1"
+# MuJoCo picks its OpenGL backend when it is first imported: headless EGL, as `gallop animate`
+os.environ.setdefault("MUJOCO_GL", "egl")
 
 import pytest  # noqa: E402
 

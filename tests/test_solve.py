@@ -165,7 +165,11 @@ def test_chain_past_failures_gives_up_beyond_the_gap(solved, tmp_path):
 
 def test_step_over_a_failed_speed_is_not_halved(solved, tmp_path):
     """A step from the nearest success past a failed neighbour runs without half steps:
-    its first half would repeat the neighbour's failed run."""
+    its first half would repeat the neighbour's failed run. The file still records the
+    run's solve config (its hash is today's: the point is valid)."""
+    from gallop.config import load_config
+    from gallop.provenance import solve_config_hash
+
     failed = _failed_neighbour(solved, tmp_path)
     out = tmp_path / "v2.20.h5"
     proc = gallop("solve", "--gait", "RG2", "--speed", "2.2", "--config", TEST_CONFIG,
@@ -173,7 +177,9 @@ def test_step_over_a_failed_speed_is_not_halved(solved, tmp_path):
     assert "no half steps" in proc.stderr, proc.stderr
     with h5py.File(out) as h5:
         assert h5.attrs["warm_start"] == str(solved)
-        assert json.loads(h5.attrs["provenance"])["config"]["solver"]["warm_halvings"] == 0
+        prov = json.loads(h5.attrs["provenance"])
+    assert not any("2.000 -> 2.100" in stage[0] for stage in prov["stages"]), prov["stages"]
+    assert prov["config_hash"] == solve_config_hash(load_config(TEST_CONFIG))
 
 
 def test_mirror_is_marked_and_classified(solved, tmp_path):
@@ -259,8 +265,8 @@ def test_mirrored_twin_start_verifies_as_the_gait():
     result = _mirrored_twin(tr, config)
     assert result.success, result.stages
     assert result.stages[0][0].startswith("RG2-FL torque")
-    twin_cot = [stage[-1] for stage in result.stages if stage[0] == "RG2-FL cot"][-1]
     assert result.stages[-1][0] == "mirrored RG2-FL"
+    twin_cot = result.stages[-2][-1]  # the twin's own solve ends just before the mirror's
     assert result.cot == pytest.approx(twin_cot, rel=0.05)
     checks, _ = verify_solution(solution_record(tr, result, {"provenance": {}, "warm_start": "cold"}),
                                 config)
