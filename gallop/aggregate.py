@@ -114,19 +114,22 @@ def feasible_ranges(table, verified=None, limits=None, seed=2.0, sweep=None):
     failed speed past it and that solve's status, and why the chain ended there.
 
     `end`: "end of sweep" (the chain reached `sweep`'s bound, (lo, hi) m/s), "not yet
-    solved" (no file past the last good one: a sweep still running), "physical
+    solved" or "not yet verified" (no file past the last good one, or the next one
+    converged without a verify report yet: a sweep still running), "physical
     limit" (a robot or study limit binds at the last good point: gallop.limits),
     "solver box" (only a solver box binds), "solver failure" (none binds), "seed failed".
     `binding` lists the binding limits at the last good point, nearest first;
     `binding_not_at_seed` those of them that do not bind at the seed speed.
     """
     table = table.assign(speed=table.speed.round(2))
-    good = table.success.copy()
+    good, unchecked = table.success.copy(), pd.Series(False, index=table.index)
     if verified is not None:
-        passed = verified[verified.passed].assign(speed=lambda f: f.speed.round(2))
-        good &= pd.MultiIndex.from_frame(table[["gait", "speed"]]).isin(
-            pd.MultiIndex.from_frame(passed[["gait", "speed"]]))
-    table = table.assign(good=good.to_numpy())
+        points = pd.MultiIndex.from_frame(table[["gait", "speed"]])
+        checks = verified.assign(speed=lambda f: f.speed.round(2))
+        good &= points.isin(pd.MultiIndex.from_frame(checks[checks.passed][["gait", "speed"]]))
+        # converged, its verify report not written yet: a sweep still running
+        unchecked = table.success & ~points.isin(pd.MultiIndex.from_frame(checks[["gait", "speed"]]))
+    table = table.assign(good=good.to_numpy(), unchecked=unchecked.to_numpy())
     limits = limits if limits is not None else pd.DataFrame(columns=["gait", "speed"])
     lo, hi = sweep or (table.speed.min(), table.speed.max())
     rows = []
@@ -145,6 +148,8 @@ def feasible_ranges(table, verified=None, limits=None, seed=2.0, sweep=None):
                 row["end"] = "end of sweep"
             elif after.empty:  # a sweep still running
                 row["end"] = "not yet solved"
+            elif after.iloc[0].unchecked:
+                row["end"] = "not yet verified"
             else:
                 row["end"], row["binding"], row["binding_not_at_seed"] = _chain_end(chain, limits, seed)
             if not after.empty:

@@ -127,8 +127,17 @@ def _after_chains(tables):
 
 
 def _size(results):
-    files = [p for p in Path(results).rglob("*") if p.is_file()
-             and "stale" not in p.parts and p.name != "report.html"]
+    """(files, MB) of `results` as committed: the files git tracks there (a running
+    sweep's newer files are not counted until they are added), else all of them."""
+    import subprocess
+
+    results = Path(results)
+    try:
+        listed = subprocess.run(["git", "ls-files", "-z", "."], cwd=results, capture_output=True,
+                                text=True, check=True).stdout.split("\0")
+        files = [results / name for name in listed if name and (results / name).is_file()]
+    except (OSError, subprocess.CalledProcessError):
+        files = [p for p in results.rglob("*") if p.is_file()]
     return len(files), sum(p.stat().st_size for p in files) / 1e6
 
 
@@ -136,7 +145,7 @@ def _compute(tables, cot):
     bench = pd.read_csv(tables / "benchmarks.csv")
     if bench.empty:
         return "No benchmark file yet."
-    seconds = bench.s.sum()
+    seconds, cpu = bench.s.sum(), bench.cpu_time.sum()
     per_hour = len(bench) / (seconds / 3600)
     # on enough CPUs the chains run side by side: the longest chain (seed included) bounds it
     seed = cot[cot.warm_start == "cold"][["gait", "speed"]]
@@ -146,10 +155,11 @@ def _compute(tables, cot):
         s0 = float(s0.iloc[0]) if len(s0) else 2.0
         base = rows[np.isclose(rows.speed, s0)].s.sum()
         chain += [base + rows[rows.speed > s0 + 1e-9].s.sum(), base + rows[rows.speed < s0 - 1e-9].s.sum()]
-    return (f"{len(bench)} solve jobs took {seconds / 3600:.1f} CPU hours (Snakemake `benchmark:` "
-            f"files, summed): {per_hour:.1f} points per CPU hour, so {len(bench)} points take about "
+    return (f"{len(bench)} solve jobs took {seconds / 3600:.1f} job hours of wall time and "
+            f"{cpu / 3600:.1f} CPU hours (Snakemake `benchmark:` files, summed; other jobs shared "
+            f"the cores): {per_hour:.1f} points per job hour, so these points take about "
             f"{seconds / 3600 / 2:.1f} h on 2 cores kept busy, and on 16 or more Slurm CPUs about "
-            f"{max(chain) / 3600:.1f} h, the longest chain (16 chains run side by side).")
+            f"{max(chain) / 3600:.1f} h, the longest chain's (16 chains run side by side).")
 
 
 def results_markdown(tables, results, expected, torso_speed):

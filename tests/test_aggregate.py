@@ -95,3 +95,10 @@ def test_limit_reach_of_a_solution(config, robot):
     assert reach["torque hip"] == 0.0 and reach["torque thigh"] == 0.0
     assert "torque calf" in binding(reach) and "torque hip" not in binding(reach)
     assert 0.0 < reach["base height"] < 1.0 and reach["acceleration box"] < 1.0
+
+
+def test_a_converged_point_without_its_report_is_pending():
+    checks = pd.DataFrame(dict(gait=["RGG"] * 2, speed=[1.9, 2.0], passed=[True, True],
+                               failed_checks=["", ""]))
+    out = feasible_ranges(_table(), checks, _limits(1.0), sweep=(1.8, 2.3)).set_index("direction")
+    assert out.loc["up", "last_speed"] == 2.0 and out.loc["up", "end"] == "not yet verified"
