@@ -134,8 +134,9 @@ def feasible_ranges(table, verified=None, limits=None, seed=2.0, sweep=None):
     lo, hi = sweep or (table.speed.min(), table.speed.max())
     rows = []
     for gait, points in table.groupby("gait"):
-        for direction, chain in (("up", points[points.speed >= seed].sort_values("speed")),
-                                 ("down", points[points.speed <= seed].sort_values("speed", ascending=False))):
+        up = points[points.speed >= seed].sort_values("speed")
+        down = points[points.speed <= seed].sort_values("speed", ascending=False)
+        for direction, chain in (("up", up), ("down", down)):
             row = dict(gait=gait, direction=direction, attempted=len(chain),
                        converged=int(chain.success.sum()), verified=int(chain.good.sum()))
             if chain.empty or not chain.good.iloc[0]:

@@ -117,9 +117,10 @@ def cmd_animate(args):
     config = _load_config(args.config)
     sol = read_solution(args.file)
     if not sol["attrs"]["success"]:
-        note = f"{sol['attrs']['gait']} at {sol['attrs']['speed']:.2f} m/s: failed solve ({sol['attrs']['solver_status']})"
+        status = sol["attrs"]["solver_status"]
+        note = f"{sol['attrs']['gait']} at {sol['attrs']['speed']:.2f} m/s: failed solve ({status})"
         if not args.record_failed:
-            raise InputError(f"{args.file} is a failed solve ({sol['attrs']['solver_status']}): nothing to show")
+            raise InputError(f"{args.file} is a failed solve ({status}): nothing to show")
         write_gif(None, args.out, 1.0, note=note)  # the pipeline records it and goes on
         print(f"{note} -> {args.out}")
         return 0
@@ -272,8 +273,9 @@ def _parser():
     y.add_argument("--config", type=Path, help="the run's config (gaits, speeds, torso speed)")
     y.add_argument("--check", action="store_true", help="exit 1 if the block is not up to date")
     y.set_defaults(func=cmd_summary)
-    for name, func, doc in (("polish", cmd_polish, "after a gait's chains: basin jumps and chain ends re-solved"),
-                            ("mesh-check", cmd_mesh_check, "a gait's highest and a low speed on the doubled grid")):
+    after_chains = (("polish", cmd_polish, "after a gait's chains: basin jumps and chain ends re-solved"),
+                    ("mesh-check", cmd_mesh_check, "a gait's highest and a low speed on the doubled grid"))
+    for name, func, doc in after_chains:
         c = sub.add_parser(name, help=doc)
         c.add_argument("--gait", required=True)
         c.add_argument("--config", type=Path, help="the run's config (speeds, solve sections, polish)")

@@ -54,7 +54,8 @@ def mesh_check(config, gait, points, outdir):
         _, passed = verify_report(out)
         rows.append(dict(gait=gait.id, speed=speed, grid=str(list(config["grid"].values())),
                          cot=float(coarse["cot"]), fine_grid=str(list(fine["grid"].values())),
-                         fine_cot=result.cot, change_percent=100 * (result.cot - coarse["cot"]) / coarse["cot"],
+                         fine_cot=result.cot,
+                         change_percent=100 * (result.cot - coarse["cot"]) / coarse["cot"],
                          fine_status=result.status, fine_verified=bool(result.success and passed),
                          iterations=result.iterations, solve_time_s=result.solve_time_s))
     return pd.DataFrame(rows, columns=MESH_COLUMNS)

@@ -65,7 +65,8 @@ def write_solution(path, sol, names, joint_names):
     sol : dict
         Arrays t (N,), q, v, a (N, 18), u (N, 12), f (N, 4, 3), contact (N, 4),
         domain (N,), footfall (4, 2), durations (8,), impulse (8, 4, 3), optional
-        `solver` (a dict of arrays: lam_x, lam_g, x_index, x_value); and the attrs of the gallop.solution/1 layout (plus any extra scalar attrs).
+        `solver` (a dict of arrays: lam_x, lam_g, x_index, x_value); and the attrs of
+        the gallop.solution/1 layout (plus any extra scalar attrs).
     names : list of 18 coordinate names; joint_names : list of 12.
     """
     # HDF5 1.10's object layout: a third smaller here than the oldest one, its chunk

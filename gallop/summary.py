@@ -120,7 +120,8 @@ def _after_chains(tables):
     mesh = pd.read_csv(tables / "mesh_check.csv") if (tables / "mesh_check.csv").is_file() else pd.DataFrame()
     if not mesh.empty:
         lines += ["", "Mesh check, the doubled grid from the sweep's point (`results/tables/mesh_check.csv`):",
-                  "", "| gait | speed (m/s) | CoT | fine CoT | change | fine verified |", "|---|---|---|---|---|---|"]
+                  "", "| gait | speed (m/s) | CoT | fine CoT | change | fine verified |",
+                  "|---|---|---|---|---|---|"]
         lines += [f"| {r.gait} | {r.speed:.1f} | {r.cot:.4f} | {r.fine_cot:.4f} | {r.change_percent:+.1f}% | "
                   f"{'yes' if r.fine_verified else 'no'} |" for r in mesh.itertuples()]
     return lines
