@@ -123,12 +123,14 @@ validation:
 
 simulation:                  # MuJoCo validation (gallop/simulate.py)
   speeds: [2.0]              # m/s, the optimised gaits simulated (each gait of `gaits`)
-  strides: 10                # strides run from the optimised orbit
+  strides: 20                # strides run from the optimised orbit
   timestep: 5.0e-4           # s, MuJoCo step
   control_period: 1.0e-3     # s, one QP per period
   contact_solref: [0.002, 1.0]   # s, -: MuJoCo contact time constant and damping ratio, stiff (default 0.02 s sinks)
   kp: 1600.0                 # 1/s^2, PD feedback on the reference accelerations
   kd: 80.0                   # 1/s
+  x_feedback: 0.3            # share of kp on the base's forward position error (its speed is tracked in full)
+  foot_placement: 0.1        # s: each landing foot moves by this times the base's horizontal velocity error
   w_base: 10.0               # weight of the base's accelerations against a joint's
   w_contact: 100.0           # weight of the stance feet's acceleration
   w_force: 10.0              # weight of the force tracking, forces in m g units

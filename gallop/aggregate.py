@@ -192,7 +192,8 @@ def verify_table(paths):
 VALIDATION_COLUMNS = ["gait", "speed", "strides_survived", "strides_run", "fell", "speed_m_s",
                       "cot_optimised", "cot_simulated_mean", "roll_range_deg", "roll_range_optimised_deg",
                       "pitch_range_deg", "pitch_range_optimised_deg", "yaw_range_deg",
-                      "yaw_range_optimised_deg", "joint_tracking_rms_rad", "skipped"]
+                      "yaw_range_optimised_deg", "joint_tracking_rms_rad", "peak_torque_hip",
+                      "peak_torque_thigh", "peak_torque_calf", "skipped"]
 
 
 def validation_table(paths):
@@ -205,6 +206,8 @@ def validation_table(paths):
             row.update({k: r[k] for k in ("strides_survived", "strides_run", "fell", "speed_m_s",
                                           "cot_optimised", "joint_tracking_rms_rad")})
             row["cot_simulated_mean"] = float(np.mean(r["cot_per_stride"])) if r["cot_per_stride"] else np.nan
+            for kind, share in r.get("peak_torque_of_limit", {}).items():
+                row[f"peak_torque_{kind}"] = share
             for axis in ("roll", "pitch", "yaw"):
                 row[f"{axis}_range_deg"] = r["torso_range_deg"][axis]
                 row[f"{axis}_range_optimised_deg"] = r["torso_range_optimised_deg"][axis]

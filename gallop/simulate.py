@@ -19,8 +19,13 @@ torques and the planned stance feet's forces,
     s.t. M qdd + h = S^T u + J_c^T f,  f_z >= 0, friction pyramid, |u| <= tau_max,
 
 with qdd_des = a_ref + Kp (q_ref - q) + Kd (v_ref - v) and W = diag(w_base (6 times),
-1 (12 times)). The torques go to MuJoCo's motors. Falls: base below `fall_height` or
-|roll|, |pitch| over `fall_angle_deg`.
+1 (12 times)). Two feedbacks shape q_ref - q: the base's forward position error counts
+only `x_feedback` of it (the speed is what matters, not where the clock says the robot
+should be), and each swing foot's target moves by s k (v_xy - v_ref_xy), Raibert's
+landing correction (k = `foot_placement`, s the swing's progress from 0 at liftoff to 1
+at touchdown, so that the target does not jump), mapped into its leg's joints through
+the foot Jacobian. The torques go to MuJoCo's motors. Falls: base below `fall_height`
+or |roll|, |pitch| over `fall_angle_deg`.
 
 Public names: mjcf, to_euler_state, to_mujoco_state, Reference, simulate.
 """
@@ -174,6 +179,14 @@ class Reference:
         starts = np.flatnonzero(np.r_[True, domain[1:] != domain[:-1]])
         self.domains = [np.arange(a, b) for a, b in zip(starts, np.r_[starts[1:], len(t)])]
         self.ends = np.array([t[idx[-1]] for idx in self.domains])
+        # each foot's liftoff time and swing duration (s): one swing per stride
+        c = self.sol["contact"].astype(bool)
+        self.liftoff, self.swing = np.zeros(4), np.ones(4)
+        for j in range(4):
+            lift, land = (np.flatnonzero(c[:, j] & ~np.roll(c[:, j], k)) for k in (-1, 1))
+            if lift.size and land.size:
+                self.liftoff[j] = t[(lift[0] + 1) % len(t)] % self.period
+                self.swing[j] = (t[land[0]] - self.liftoff[j]) % self.period
 
     def at(self, time):
         """Reference q, v, a, u, f (4, 3) and stance flags (4,) at `time` (s)."""
@@ -185,8 +198,9 @@ class Reference:
                                           sol["a"][idx], others=(sol["u"][idx], sol["f"][idx]))
         q = q[0].copy()
         q[0] += stride * self.distance
+        progress = np.clip(((tau - self.liftoff) % self.period) / self.swing, 0.0, 1.0)
         return {"q": q, "v": v[0], "a": a[0], "u": u[0], "f": f[0].reshape(4, 3),
-                "contact": sol["contact"][idx[0]].astype(bool)}
+                "contact": sol["contact"][idx[0]].astype(bool), "swing_progress": progress}
 
 
 # -- controller ---------------------------------------------------------------------
@@ -201,6 +215,20 @@ class TrackingQP:
         self.cfg = sim_cfg
         self.pyramid = np.array(friction_pyramid(*np.eye(3), pyramid_coefficient(friction)))  # (4, 3)
         self.S = np.hstack([np.zeros((12, 6)), np.eye(12)])
+
+    def _landing_correction(self, q, v, ref):
+        """(18,) joint offsets that move each swing foot by s k (v_xy - v_ref_xy), m."""
+        out = np.zeros(18)
+        dv = np.r_[v[:2] - ref["v"][:2], 0.0]
+        lwa = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+        for j, foot in enumerate(FEET):
+            if ref["contact"][j] or not self.cfg["foot_placement"]:
+                continue
+            J = pin.computeFrameJacobian(self.model, self.data, q, self.robot.foot_frame_ids[foot], lwa)[:3]
+            leg = list(self.robot.leg_index[foot])
+            shift = ref["swing_progress"][j] * self.cfg["foot_placement"] * dv
+            out[leg] = np.linalg.lstsq(J[:, leg], shift, rcond=None)[0]
+        return out
 
     def __call__(self, q, v, ref):
         import osqp
@@ -219,6 +247,8 @@ class TrackingQP:
         nc = 3 * len(stance)
         n = 18 + 12 + nc
         err = ref["q"] - q
+        err[0] *= c["x_feedback"]
+        err += self._landing_correction(q, v, ref)
         qdd_des = ref["a"] + c["kp"] * err + c["kd"] * (ref["v"] - v)
         mg = robot.mass * robot.gravity
         tau_max = robot.tau_limit
@@ -277,7 +307,8 @@ def simulate(robot, sol, config):
     Returns
     -------
     dict with strides_survived, fell, speed_m_s, cot_per_stride, cot_optimised,
-    torso ranges (deg, simulated and optimised), joint tracking RMS (rad), QP failures.
+    torso ranges (deg, simulated and optimised), joint tracking RMS (rad), the peak
+    torque of each joint kind as a fraction of its limit, QP failures.
     """
     import mujoco
 
@@ -299,7 +330,7 @@ def simulate(robot, sol, config):
     per_stride = [dict(work=0.0, x0=float(d.qpos[0]), q=[], err=[]) for _ in range(n_strides)]
     foot_geoms = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, f"{f}_foot") for f in FEET]
     contact_mismatch = np.zeros(2)  # control steps with a swing foot touching, a stance foot not
-    fell, qp_failures, time = False, 0, 0.0
+    fell, qp_failures, time, peak = False, 0, 0.0, np.zeros(12)
     while time < t_end - 1e-12:
         q, v = to_euler_state(d.qpos.copy(), d.qvel.copy())
         k = min(int(time // ref.period), n_strides - 1)
@@ -315,6 +346,7 @@ def simulate(robot, sol, config):
         contact_mismatch += [np.any(touching & ~r["contact"]), np.any(~touching & r["contact"])]
         u, ok = controller(q, v, r)
         qp_failures += not ok
+        peak = np.maximum(peak, np.abs(u) / robot.tau_limit)
         d.ctrl[:] = u
         for _ in range(steps_per_control):
             mujoco.mj_step(m, d)
@@ -345,5 +377,7 @@ def simulate(robot, sol, config):
         torso_range_deg={k: float(v) for k, v in torso_ranges(qs).items()},
         torso_range_optimised_deg={k: float(v) for k, v in torso_ranges(sol["q"]).items()},
         joint_tracking_rms_rad=float(np.sqrt(np.mean(errs**2))),
+        peak_torque_of_limit={kind: float(peak[[robot.leg_index[f][k] - 6 for f in FEET]].max())
+                              for k, kind in enumerate(("hip", "thigh", "calf"))},
         swing_foot_touching_fraction=float(contact_mismatch[0] / max(1, len(errs))),
         stance_foot_off_fraction=float(contact_mismatch[1] / max(1, len(errs))))

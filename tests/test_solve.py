@@ -373,3 +373,40 @@ def test_a_stopped_run_reports_its_violation():
         assert not result.success
         assert result.violation == pytest.approx(max(np.max(tr.lbg - gx), np.max(gx - tr.ubg)))
     assert 0 < runs[1].violation < runs[0].violation
+
+
+def test_landing_correction_moves_the_swing_feet(solved):
+    """Raibert's correction: with the base 0.3 m/s too fast and 0.2 m/s drifting left,
+    each swing foot's target moves by s k (dv_x, dv_y, 0), the stance feet's not at all."""
+    import pinocchio as pin
+
+    from gallop.config import load_config
+    from gallop.robot import FEET, build_robot
+    from gallop.simulate import Reference, TrackingQP
+    from gallop.storage import read_solution
+
+    config = load_config(TEST_CONFIG)
+    robot = build_robot(config)
+    sol = read_solution(solved)
+    controller = TrackingQP(robot, config["simulation"], config["bounds"]["friction"])
+    ref = Reference(sol)
+    k, dv = config["simulation"]["foot_placement"], np.array([0.3, 0.2, 0.0])
+    checked = 0
+    for time in np.linspace(0, ref.period, 7, endpoint=False):
+        r = ref.at(time)
+        v = r["v"].copy()
+        v[:2] += dv[:2]
+        dq = controller._landing_correction(r["q"], v, r)
+        data = robot.model.createData()
+
+        def foot_at(q, fid):
+            pin.forwardKinematics(robot.model, data, q)
+            return pin.updateFramePlacement(robot.model, data, fid).translation.copy()
+
+        for j, foot in enumerate(FEET):
+            fid = robot.foot_frame_ids[foot]
+            moved = foot_at(r["q"] + dq, fid) - foot_at(r["q"], fid)
+            expected = 0.0 if r["contact"][j] else r["swing_progress"][j] * k * dv
+            np.testing.assert_allclose(moved, expected, atol=2e-3 * (1 + 10 * np.abs(expected).max()))
+            checked += not r["contact"][j] and r["swing_progress"][j] > 0.2
+    assert checked >= 3

@@ -208,8 +208,8 @@ properties:
     description: MuJoCo validation under the QP tracking controller
     type: object
     additionalProperties: false
-    required: [speeds, strides, timestep, control_period, contact_solref, kp, kd, w_base, w_contact, w_force, w_torque,
-               fall_height, fall_angle_deg]
+    required: [speeds, strides, timestep, control_period, contact_solref, kp, kd, x_feedback, foot_placement,
+               w_base, w_contact, w_force, w_torque, fall_height, fall_angle_deg]
     properties:
       speeds: {type: array, items: {$ref: "#/definitions/pos"}, description: "m/s"}
       strides: {type: integer, minimum: 1}
@@ -219,6 +219,8 @@ properties:
                        description: "MuJoCo solref: time constant (s), damping ratio"}
       kp: {type: number, minimum: 0, description: "1/s^2"}
       kd: {type: number, minimum: 0, description: "1/s"}
+      x_feedback: {type: number, minimum: 0, maximum: 1, description: "share of kp on the base's forward position error"}
+      foot_placement: {type: number, minimum: 0, description: "s: a swing foot moves by this times the base's velocity error"}
       w_base: {type: number, minimum: 0, description: "QP weight of the base's accelerations, a joint's = 1"}
       w_contact: {type: number, minimum: 0}
       w_force: {type: number, minimum: 0}
