@@ -34,6 +34,17 @@ def solution_path(gait, speed):
     return f"{RESULTS}/solutions/{gait}/v{speed}.h5"
 
 
+_STATES = {}
+
+
+def point_state(gait, speed):
+    """stored_point_state of a point, read once per run (the DAG reads it many times)."""
+    path = solution_path(gait, speed)
+    if path not in _STATES:
+        _STATES[path] = stored_point_state(path, config)
+    return _STATES[path]
+
+
 def stale_flag(wildcards):
     """{'stale': marker file} when the stored point is from another solver version or
     solve config, else {}. The marker, a file saying why, is written newer than the
@@ -49,7 +60,7 @@ def stored(gait, speed, path=None):
     rerun nothing; a plain input when it is to be solved, so that what reads it
     follows the new file."""
     path = path or solution_path(gait, speed)
-    valid = stored_point_state(solution_path(gait, speed), config) == "valid" and Path(path).is_file()
+    valid = point_state(gait, speed) == "valid" and Path(path).is_file()
     return ancient(path) if valid else path
 
 
@@ -69,8 +80,7 @@ def polished(wildcards):
     valid (nothing will re-run the polish), else plain, so that a new polish reruns
     what reads the points after it."""
     path = f"{RESULTS}/polish/{wildcards.gait}.csv"
-    done = Path(path).is_file() and all(
-        stored_point_state(solution_path(wildcards.gait, s), config) == "valid" for s in SPEEDS)
+    done = Path(path).is_file() and all(point_state(wildcards.gait, s) == "valid" for s in SPEEDS)
     return ancient(path) if done else path
 
 
