@@ -119,11 +119,14 @@ def _after_chains(tables):
                   f"{len(kept)} kept ({moved}; {int((kept.kind == 'chain end').sum())} chain-end points)."]
     mesh = pd.read_csv(tables / "mesh_check.csv") if (tables / "mesh_check.csv").is_file() else pd.DataFrame()
     if not mesh.empty:
-        lines += ["", "Mesh check, the doubled grid from the sweep's point (`results/tables/mesh_check.csv`):",
-                  "", "| gait | speed (m/s) | CoT | fine CoT | change | fine verified |",
-                  "|---|---|---|---|---|---|"]
-        lines += [f"| {r.gait} | {r.speed:.1f} | {r.cot:.4f} | {r.fine_cot:.4f} | {r.change_percent:+.1f}% | "
-                  f"{'yes' if r.fine_verified else 'no'} |" for r in mesh.itertuples()]
+        ok = mesh[mesh.fine_verified]
+        miss = mesh[~mesh.fine_verified | (mesh.change_percent.abs() >= 3.0)]
+        where = ", ".join(f"{r.gait} {r.speed:.1f} ({r.change_percent:+.1f}%"
+                          f"{'' if r.fine_verified else ', not verified'})" for r in miss.itertuples())
+        lines += ["", f"Mesh check on the doubled grid (`results/tables/mesh_check.csv`): {len(mesh)} points, "
+                  f"{len(ok)} verified, CoT change {ok.change_percent.min():+.1f}% to "
+                  f"{ok.change_percent.max():+.1f}%" + (f"; not resolved within 3%: {where}." if len(miss) else
+                                                         "; every point within 3%.")]
     return lines
 
 

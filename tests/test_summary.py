@@ -49,8 +49,10 @@ def test_after_chains_lines(tmp_path):
     pd.DataFrame(dict(gait=["RGG"] * 3, speed=[1.0, 1.0, 3.0], kind=["basin jump"] * 2 + ["chain end"],
                       cot_before=[0.22, 0.22, float("nan")], cot_after=[0.20, 0.21, 0.3],
                       kept=[True, False, True])).to_csv(tmp_path / "polish.csv", index=False)
-    pd.DataFrame(dict(gait=["RGG"], speed=[1.0], cot=[0.2], fine_cot=[0.196], change_percent=[-2.0],
-                      fine_verified=[True])).to_csv(tmp_path / "mesh_check.csv", index=False)
+    pd.DataFrame(dict(gait=["RGG", "TG2"], speed=[1.0, 6.0], cot=[0.2, 0.4], fine_cot=[0.196, 0.37],
+                      change_percent=[-2.0, -7.5], fine_verified=[True, True])).to_csv(
+        tmp_path / "mesh_check.csv", index=False)
     lines = _after_chains(tmp_path)
     assert "3 re-solves, 2 kept (1 basin jumps, median CoT change -9.1%; 1 chain-end points)" in lines[1]
-    assert lines[-1] == "| RGG | 1.0 | 0.2000 | 0.1960 | -2.0% | yes |"
+    assert lines[-1].endswith("2 points, 2 verified, CoT change -7.5% to -2.0%; "
+                              "not resolved within 3%: TG2 6.0 (-7.5%).")
